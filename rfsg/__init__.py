@@ -1,0 +1,20 @@
+"""rfsg: image-goal navigation with RFSG (goal-guided fusion, self-distillation, image scene graph).
+
+``import rfsg`` is cheap: it registers the embedded benchmark as the Gymnasium env
+``rfsg/ImageNav-v0`` without importing the simulator, and exposes :class:`Navigator` lazily.
+"""
+
+__version__ = "0.1.0"
+
+import gymnasium as _gym
+
+if "rfsg/ImageNav-v0" not in _gym.registry:
+    _gym.register(id="rfsg/ImageNav-v0", entry_point="rfsg.envs.imagenav:ImageNavEnv")
+
+
+def __getattr__(name):
+    if name == "Navigator":
+        from rfsg.navigator import Navigator
+
+        return Navigator
+    raise AttributeError(f"module 'rfsg' has no attribute {name!r}")
