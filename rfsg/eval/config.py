@@ -3,11 +3,42 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 
 @dataclass
 class EvalConfig:
     split: str = "test"
-    deterministic: bool = True
-    """Greedy actions (the official code samples; set false and a seed for sampling)."""
+    """Episode split: val, test or test_unseen (scenes never seen in training)."""
+    difficulty: Literal["easy", "medium", "hard", "all"] = "all"
+    """Which difficulty of the split to run; all runs every difficulty and reports each."""
+    episodes: int | None = None
+    """Run the first N episodes of each selected difficulty (null: all of them)."""
     num_envs: int = 2
+    """Parallel environments (one process each)."""
+    agent: Literal["policy", "random", "oracle"] = "policy"
+    """policy: the checkpoint; random: uniform over the action set (lower bound); oracle: shortest-path follower (upper bound)."""
+    deterministic: bool = True
+    """Greedy (argmax) actions. The official code samples in evaluation; set false to sample, seeded by the top-level seed."""
+    spl_interval: Literal["t", "bootstrap"] = "t"
+    """95% interval of SPL: Student-t of the mean (clipped to [0, 1]) or percentile bootstrap. SR always uses Wilson."""
+    out_dir: str = "outputs/eval"
+    """Where the per-episode CSV, the summary JSON, videos and maps go."""
+    video: bool = False
+    """Write one video per episode (observation | goal | map | detections | scene-graph adjacency)."""
+    video_format: Literal["mp4", "gif"] = "mp4"
+    video_fps: int = 6
+    maps: bool = False
+    """Write a PNG grid of the walked paths on top-down maps."""
+    max_map_panels: int = 12
+    """At most this many episodes in the map grid (the first ones)."""
+
+    def validate(self) -> None:
+        from rfsg.config import ConfigError  # rfsg.config imports this module
+
+        if self.num_envs < 1:
+            raise ConfigError(f"'eval.num_envs' must be at least 1, got {self.num_envs}")
+        if self.episodes is not None and self.episodes < 1:
+            raise ConfigError(f"'eval.episodes' must be at least 1 (or null for all), got {self.episodes}")
+        if self.video_fps < 1:
+            raise ConfigError(f"'eval.video_fps' must be at least 1, got {self.video_fps}")

@@ -1,0 +1,138 @@
+"""Paths drawn on top-down maps, and the PNG grid of them (the paper's "ground-truth map" figure).
+
+A map is an RGB image of the scene seen from above plus the pixel coordinates of the walked path
+(``rfsg.envs.maps`` renders the image and converts world positions to its pixels). Drawing happens
+after scaling, so line widths and markers look the same on every map.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+from PIL import Image, ImageDraw, ImageFont
+
+PATH_COLOR = (30, 90, 255)
+"""The walked path is blue, as in the paper's figure."""
+START_COLOR = (20, 170, 60)
+GOAL_COLOR = (230, 40, 40)
+SUCCESS_COLOR = (20, 150, 50)
+FAIL_COLOR = (200, 40, 40)
+
+
+@lru_cache(maxsize=8)
+def font(size: int) -> ImageFont.FreeTypeFont:
+    return ImageFont.load_default(size=size)
+
+
+@dataclass
+class EpisodePath:
+    """One episode on its map: ``path`` is (T, 2) map pixels (u right, v down), ``headings`` (T,)
+    radians in the same frame (0 = +u, positive towards +v)."""
+
+    map_image: np.ndarray
+    path: np.ndarray
+    headings: np.ndarray
+    goal: tuple[float, float]
+    title: str = ""
+    success: bool | None = None
+
+
+def fit(image: np.ndarray, width: int, height: int, background=(255, 255, 255)) -> tuple[Image.Image, float, tuple[int, int]]:
+    """Scale ``image`` to fit ``width`` x ``height`` keeping its aspect; returns the letterboxed
+    image, the scale and the (u, v) offset of the scaled image inside it."""
+    h, w = image.shape[:2]
+    s = min(width / w, height / h)
+    nw, nh = max(1, round(w * s)), max(1, round(h * s))
+    canvas = Image.new("RGB", (width, height), background)
+    off = ((width - nw) // 2, (height - nh) // 2)
+    canvas.paste(Image.fromarray(image).resize((nw, nh), Image.BILINEAR), off)
+    return canvas, s, off
+
+
+def draw_path(draw: ImageDraw.ImageDraw, path_px: np.ndarray, goal_px, heading: float | None,
+              width: int = 3) -> None:
+    """Path (blue), start (green disc), goal (red ring with dot) and, if given, the agent as a
+    triangle pointing along ``heading``; all coordinates already in canvas pixels."""
+    gx, gy = goal_px
+    r = max(4, width + 3)
+    draw.ellipse([gx - r - 2, gy - r - 2, gx + r + 2, gy + r + 2], outline=GOAL_COLOR, width=2)
+    draw.ellipse([gx - 3, gy - 3, gx + 3, gy + 3], fill=GOAL_COLOR)
+    if len(path_px) == 0:
+        return
+    pts = [tuple(map(float, p)) for p in path_px]
+    if len(pts) > 1:
+        draw.line(pts, fill=PATH_COLOR, width=width, joint="curve")
+    sx, sy = pts[0]
+    draw.ellipse([sx - r, sy - r, sx + r, sy + r], fill=START_COLOR, outline=(255, 255, 255))
+    if heading is not None:
+        ax, ay = pts[-1]
+        L = r + 5
+        tip = (ax + L * np.cos(heading), ay + L * np.sin(heading))
+        left = (ax + 0.6 * L * np.cos(heading + 2.4), ay + 0.6 * L * np.sin(heading + 2.4))
+        right = (ax + 0.6 * L * np.cos(heading - 2.4), ay + 0.6 * L * np.sin(heading - 2.4))
+        draw.polygon([tip, left, right], fill=(255, 160, 0), outline=(0, 0, 0))
+
+
+def render_path(ep: EpisodePath, width: int, height: int, upto: int | None = None,
+                agent: bool = True) -> Image.Image:
+    """``ep`` drawn on its map scaled into ``width`` x ``height`` (the first ``upto`` points)."""
+    canvas, s, (ou, ov) = fit(ep.map_image, width, height)
+    n = len(ep.path) if upto is None else upto
+    pts = np.asarray(ep.path[:n], dtype=np.float64) * s + (ou, ov)
+    goal = (ep.goal[0] * s + ou, ep.goal[1] * s + ov)
+    heading = float(ep.headings[n - 1]) if agent and n > 0 else None
+    draw_path(ImageDraw.Draw(canvas), pts, goal, heading, width=max(2, round(width / 110)))
+    return canvas
+
+
+def legend(width: int) -> Image.Image:
+    img = Image.new("RGB", (width, 26), (255, 255, 255))
+    d = ImageDraw.Draw(img)
+    f = font(13)
+    x = 8
+    d.line([(x, 13), (x + 24, 13)], fill=PATH_COLOR, width=3)
+    d.text((x + 30, 6), "path walked", fill=(0, 0, 0), font=f)
+    x += 140
+    d.ellipse([x, 7, x + 12, 19], fill=START_COLOR)
+    d.text((x + 18, 6), "start", fill=(0, 0, 0), font=f)
+    x += 80
+    d.ellipse([x, 5, x + 16, 21], outline=GOAL_COLOR, width=2)
+    d.ellipse([x + 5, 10, x + 11, 16], fill=GOAL_COLOR)
+    d.text((x + 22, 6), "goal", fill=(0, 0, 0), font=f)
+    x += 70
+    d.polygon([(x + 14, 13), (x, 6), (x, 20)], fill=(255, 160, 0), outline=(0, 0, 0))
+    d.text((x + 20, 6), "agent at the end", fill=(0, 0, 0), font=f)
+    return img
+
+
+def path_grid(episodes: Sequence[EpisodePath], cols: int = 4, cell: int = 300) -> np.ndarray:
+    """A grid of maps, one per episode, each titled and framed green (success) or red (failure)."""
+    if not episodes:
+        raise ValueError("path_grid needs at least one episode")
+    cols = min(cols, len(episodes))
+    rows = -(-len(episodes) // cols)
+    title_h, pad = 22, 8
+    W = cols * (cell + pad) + pad
+    H = rows * (cell + title_h + pad) + pad + 30
+    grid = Image.new("RGB", (W, H), (255, 255, 255))
+    d = ImageDraw.Draw(grid)
+    for i, ep in enumerate(episodes):
+        r, c = divmod(i, cols)
+        x, y = pad + c * (cell + pad), pad + r * (cell + title_h + pad)
+        color = (0, 0, 0) if ep.success is None else (SUCCESS_COLOR if ep.success else FAIL_COLOR)
+        d.text((x + 2, y + 3), ep.title, fill=color, font=font(14))
+        grid.paste(render_path(ep, cell, cell), (x, y + title_h))
+        d.rectangle([x - 1, y + title_h - 1, x + cell, y + title_h + cell], outline=color, width=2)
+    grid.paste(legend(min(W, 480)), (pad, H - 30))
+    return np.asarray(grid)
+
+
+def save_png(image: np.ndarray, path: str | Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    Image.fromarray(image).save(path)
+    return path
