@@ -1,4 +1,9 @@
-"""PPO and training-run settings (owned by ``rfsg.rl``)."""
+"""PPO and training-run settings (owned by ``rfsg.rl``).
+
+The defaults are the official configuration (habitat-baselines PPO as resolved by RFSG's yaml list,
+see docs/training.md); sizes derived from them (minibatch size, number of updates) are computed in
+``rfsg.rl.trainer`` only.
+"""
 
 from __future__ import annotations
 
@@ -8,20 +13,90 @@ from dataclasses import dataclass
 @dataclass
 class PPOConfig:
     lr: float = 2.5e-4
+    """Adam learning rate."""
     eps: float = 1e-5
+    """Adam epsilon."""
     clip: float = 0.2
+    """PPO clip range of the probability ratio (also the value-clip range, as in habitat)."""
     value_loss_coef: float = 0.5
+    """Weight of the value loss."""
     entropy_coef: float = 0.01
+    """Weight of the entropy bonus."""
     max_grad_norm: float = 0.2
+    """Global gradient-norm clip over the whole policy."""
     ppo_epochs: int = 2
+    """Passes over each rollout."""
     num_mini_batch: int = 2
+    """Minibatches per epoch, split by environment (whole 128-step sequences per minibatch)."""
     num_steps: int = 128
+    """Rollout length per environment."""
     gamma: float = 0.99
+    """Discount."""
     gae_lambda: float = 0.95
+    """GAE lambda."""
+    use_clipped_value_loss: bool = True
+    """Habitat's clipped value loss: max of the plain and the clipped squared error."""
+    normalize_advantage: bool = False
+    """Normalise advantages to zero mean, unit variance per minibatch (off in the official config)."""
+    linear_lr_decay: bool = False
+    """Decay the learning rate linearly to 0 over the run."""
+    linear_clip_decay: bool = False
+    """Decay the clip range linearly to 0 over the run."""
+    bootstrap_truncation: bool = True
+    """Bootstrap the value of the final observation at the step limit (habitat treats it as terminal: false)."""
+
+    def validate(self) -> None:
+        from rfsg.config import ConfigError
+
+        for name in ("lr", "eps", "ppo_epochs", "num_mini_batch", "num_steps"):
+            if getattr(self, name) <= 0:
+                raise ConfigError(f"'ppo.{name}' must be positive, got {getattr(self, name)}")
+        if not 0 <= self.gamma <= 1 or not 0 <= self.gae_lambda <= 1:
+            raise ConfigError("'ppo.gamma' and 'ppo.gae_lambda' must lie in [0, 1]")
 
 
 @dataclass
 class TrainConfig:
     num_envs: int = 10
+    """Environments per process (per DD-PPO worker)."""
     total_frames: int = 1_000_000
+    """Stop after this many environment steps, summed over all workers."""
     run_dir: str = "runs/default"
+    """Where checkpoints (ckpt/), TensorBoard events (tb/), metrics.jsonl and config.yaml go."""
+    checkpoint_interval: int = 100
+    """Write a checkpoint every this many updates (and always at the end). Environments are reset with
+    fresh seeds at every checkpoint, so that a resumed run continues exactly like an uninterrupted one."""
+    keep_checkpoints: int = 3
+    """Keep the last K numbered checkpoints, plus latest.pt."""
+    log_interval: int = 10
+    """Write TensorBoard/JSONL metrics every this many updates."""
+    window: int = 50
+    """Episodes in the rolling SR/SPL/reward window."""
+    progress: bool = True
+    """Show a tqdm progress bar on rank 0."""
+    bf16: bool = False
+    """bf16 autocast for the PPO update (and rollouts) — 1.4-1.8x on CPUs with AMX, see docs/training.md."""
+    num_threads: int = 0
+    """torch intra-op threads per process (0: leave torch's default)."""
+    sync_frac: float = 1.0
+    """DD-PPO straggler preemption: a worker ends its rollout early once this fraction of workers have
+    finished theirs (after at least 25% of the steps). 1.0 turns it off; the official value is 0.6."""
+    dist_backend: str = "auto"
+    """torch.distributed backend: auto (nccl on CUDA, else gloo), gloo or nccl."""
+    init_from: str = ""
+    """Fine-tune from this checkpoint (the CLI's --init-from). Keys whose name contains 'action'
+    are skipped and the critic re-initialised, as in the official RFSG pipeline."""
+    init_reset_critic: bool = True
+    """With init_from: re-initialise the critic after loading."""
+
+    def validate(self) -> None:
+        from rfsg.config import ConfigError
+
+        if self.num_envs <= 0 or self.total_frames <= 0:
+            raise ConfigError("'train.num_envs' and 'train.total_frames' must be positive")
+        if self.checkpoint_interval <= 0 or self.keep_checkpoints <= 0 or self.log_interval <= 0:
+            raise ConfigError("'train.checkpoint_interval', 'keep_checkpoints' and 'log_interval' must be positive")
+        if not 0 < self.sync_frac <= 1:
+            raise ConfigError(f"'train.sync_frac' must lie in (0, 1], got {self.sync_frac}")
+        if self.dist_backend not in ("auto", "gloo", "nccl"):
+            raise ConfigError(f"'train.dist_backend' must be auto, gloo or nccl, got {self.dist_backend!r}")
