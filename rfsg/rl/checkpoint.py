@@ -1,0 +1,182 @@
+"""Checkpoints: atomic writes, the last K kept plus ``latest.pt``, exact RNG capture, strict loading.
+
+A checkpoint is a ``torch.save`` dict (docs/architecture.md): ``model`` (state dict, including the
+observation normaliser's running statistics), ``config`` (the full Config as a dict), ``optimizer``,
+``counters``, ``rng`` (python, numpy, torch, CUDA generator states; one entry per DD-PPO worker),
+``git_revision``, plus ``format``.
+
+Writes go to a temp file in the same directory, are fsynced and then renamed over the target, so a
+run killed at any moment leaves either the old or the new file, never a torn one.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import re
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+from rfsg.config import ConfigError
+
+FORMAT = "rfsg-checkpoint-v1"
+_NUMBERED = re.compile(r"ckpt\.(\d+)\.pt$")
+
+
+class CheckpointError(ConfigError):
+    """A checkpoint does not fit the model it is loaded into, or is not an rfsg checkpoint."""
+
+
+def git_revision() -> str:
+    """The code revision (``git describe``-like), with ``-dirty`` when the tree has local changes."""
+    root = Path(__file__).resolve().parents[2]
+    try:
+        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, timeout=10)
+        if rev.returncode != 0:
+            return "unknown"
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+        return rev.stdout.strip() + ("-dirty" if dirty else "")
+    except (OSError, subprocess.TimeoutExpired):
+        return "unknown"
+
+
+def capture_rng() -> dict:
+    state = {"python": random.getstate(), "numpy": np.random.get_state(), "torch": torch.get_rng_state()}
+    if torch.cuda.is_available():
+        state["cuda"] = torch.cuda.get_rng_state_all()
+    return state
+
+
+def restore_rng(state: dict) -> None:
+    random.setstate(state["python"])
+    np.random.set_state(state["numpy"])
+    torch.set_rng_state(state["torch"])
+    if "cuda" in state and torch.cuda.is_available():
+        torch.cuda.set_rng_state_all(state["cuda"])
+
+
+def atomic_save(obj, path: str | Path) -> None:
+    """``torch.save`` to a temp file beside ``path``, fsync it, rename it over ``path``, fsync the dir."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            torch.save(obj, f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    _fsync_dir(path.parent)
+
+
+def _fsync_dir(directory: Path) -> None:
+    fd = os.open(directory, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def numbered_checkpoints(ckpt_dir: str | Path) -> list[Path]:
+    """``ckpt.<update>.pt`` files in update order."""
+    found = [(int(m.group(1)), p) for p in Path(ckpt_dir).glob("ckpt.*.pt") if (m := _NUMBERED.search(p.name))]
+    return [p for _, p in sorted(found)]
+
+
+def save_checkpoint(payload: dict, ckpt_dir: str | Path, update: int, keep: int) -> Path:
+    """Write ``ckpt.<update>.pt`` and ``latest.pt`` atomically and drop all but the newest ``keep``."""
+    ckpt_dir = Path(ckpt_dir)
+    payload = {"format": FORMAT, **payload}
+    path = ckpt_dir / f"ckpt.{update:07d}.pt"
+    atomic_save(payload, path)
+    # latest.pt is a hard link to the same bytes, swapped in atomically; copy where links are unsupported.
+    tmp = ckpt_dir / f".latest.{os.getpid()}.tmp"
+    tmp.unlink(missing_ok=True)
+    try:
+        os.link(path, tmp)
+        os.replace(tmp, ckpt_dir / "latest.pt")
+        _fsync_dir(ckpt_dir)
+    except OSError:
+        atomic_save(payload, ckpt_dir / "latest.pt")
+    for old in numbered_checkpoints(ckpt_dir)[:-keep]:
+        old.unlink(missing_ok=True)
+    return path
+
+
+def load_checkpoint(path: str | Path, map_location="cpu") -> dict:
+    path = Path(path)
+    if not path.is_file():
+        raise CheckpointError(f"checkpoint not found: {path}")
+    ckpt = torch.load(path, map_location=map_location, weights_only=False)
+    if not isinstance(ckpt, dict) or "model" not in ckpt or "config" not in ckpt:
+        raise CheckpointError(f"{path} is not an rfsg checkpoint (expected a dict with 'model' and 'config')")
+    return ckpt
+
+
+def state_dict_mismatch(model: nn.Module, state: dict[str, torch.Tensor]) -> list[str]:
+    """Human-readable differences between a model's state dict and ``state``; empty when they fit."""
+    own = model.state_dict()
+    lines = [f"missing from checkpoint: {k} {tuple(v.shape)}" for k, v in own.items() if k not in state]
+    lines += [f"unexpected in checkpoint: {k} {tuple(v.shape)}" for k, v in state.items() if k not in own]
+    lines += [f"shape differs: {k} model {tuple(own[k].shape)} vs checkpoint {tuple(v.shape)}"
+              for k, v in state.items() if k in own and own[k].shape != v.shape]
+    return lines
+
+
+def load_model_state(model: nn.Module, state: dict[str, torch.Tensor], source: str = "checkpoint") -> None:
+    """Strict load that explains a mismatch instead of raising torch's bare RuntimeError."""
+    diff = state_dict_mismatch(model, state)
+    if diff:
+        shown = "\n  ".join(diff[:30]) + (f"\n  ... and {len(diff) - 30} more" if len(diff) > 30 else "")
+        raise CheckpointError(
+            f"{source} was saved from a different model config ({len(diff)} differences):\n  {shown}\n"
+            "Load it with the config it was trained with (rfsg.rl.checkpoint.load_policy does), or fine-tune "
+            "from it with --init-from, which skips what does not fit.")
+    model.load_state_dict(state)
+
+
+def load_policy(path: str | Path, device) -> tuple[nn.Module, "object"]:
+    """Rebuild the policy from the checkpoint's own config and load its weights; ``(policy, cfg)``."""
+    from rfsg.config import config_from_dict
+    from rfsg.models import build_policy
+
+    ckpt = load_checkpoint(path)
+    cfg = config_from_dict(ckpt["config"])
+    policy = build_policy(cfg)
+    load_model_state(policy, ckpt["model"], source=str(path))
+    return policy.to(device).eval(), cfg
+
+
+def init_from(model: nn.Module, path: str | Path, skip_substring: str = "action") -> tuple[list[str], list[str]]:
+    """Load the tensors of another run that fit ``model`` (official RFSG fine-tuning from FGPrompt).
+
+    Like the official trainer, every key containing ``skip_substring`` (the previous-action embedding
+    and the action head, which depend on the action space) is skipped; so is anything whose shape
+    differs or that the model does not have. Returns ``(loaded, skipped)`` key lists, skipped keys with
+    the reason.
+    """
+    state = load_checkpoint(path)["model"]
+    own = model.state_dict()
+    loaded, skipped, keep = [], [], {}
+    for k, v in state.items():
+        if skip_substring and skip_substring in k:
+            skipped.append(f"{k} (action-dependent)")
+        elif k not in own:
+            skipped.append(f"{k} (not in this model)")
+        elif own[k].shape != v.shape:
+            skipped.append(f"{k} (shape {tuple(v.shape)} vs {tuple(own[k].shape)})")
+        else:
+            keep[k] = v
+            loaded.append(k)
+    skipped += [f"{k} (not in checkpoint, left at init)" for k in own if k not in state]
+    model.load_state_dict(keep, strict=False)
+    return loaded, skipped

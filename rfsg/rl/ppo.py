@@ -1,0 +1,147 @@
+"""The PPO update (Schulman et al. 2017), as habitat-baselines runs it for RFSG.
+
+Per minibatch::
+
+    L = L_clip + c_v * L_value - c_e * H + sum(aux_losses)
+
+- ``L_clip = -mean(min(r A, clip(r, 1 - eps, 1 + eps) A))``, ``r = exp(log pi - log pi_old)`` (PPO Eq. 7);
+- ``L_value = 0.5 * mean((V' - R)^2)`` where, with the clipped value loss, ``V'`` is ``V`` while
+  ``|V - V_old| < eps`` and the constant ``V_old +- eps`` beyond (habitat's form: samples that moved
+  too far give no value gradient);
+- ``aux_losses`` are the policy's already weighted auxiliary terms (the self-distillation, Eqs. 8-10).
+
+A minibatch whose loss or gradient norm is NaN/Inf aborts the whole update: the weights, the
+normaliser statistics and the optimizer state go back to what they were before it, and a warning says
+so. Under DD-PPO every worker takes the same decision (the flag is all-reduced), so none is left
+waiting in a gradient all-reduce.
+"""
+
+from __future__ import annotations
+
+import copy
+import warnings
+from collections import defaultdict
+from contextlib import nullcontext
+
+import torch
+import torch.distributed as dist
+from torch import nn
+
+from rfsg.rl.config import PPOConfig
+from rfsg.rl.rollout import RolloutStorage
+
+
+class EvaluateActions(nn.Module):
+    """``forward`` = ``policy.evaluate_actions``, so that DistributedDataParallel can wrap it."""
+
+    def __init__(self, policy: nn.Module):
+        super().__init__()
+        self.policy = policy
+
+    def forward(self, obs, states, prev_actions, masks, actions):
+        return self.policy.evaluate_actions(obs, states, prev_actions, masks, actions)
+
+
+def ppo_loss(out, batch, clip: float, cfg: PPOConfig) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+    """Total loss and its parts for one minibatch; ``out`` is ``evaluate_actions``' 4-tuple."""
+    values, log_probs, entropy, aux_losses = out
+    values, log_probs = values.float(), log_probs.float()
+    adv = batch["advantages"]
+    if cfg.normalize_advantage:
+        adv = (adv - adv.mean()) / (adv.std() + 1e-8)
+    ratio = torch.exp(log_probs - batch["log_probs"])
+    action_loss = -torch.min(ratio * adv, ratio.clamp(1.0 - clip, 1.0 + clip) * adv).mean()
+    old_values = batch["values"]
+    if cfg.use_clipped_value_loss:
+        delta = values.detach() - old_values
+        clipped = old_values + delta.clamp(-clip, clip)
+        values = torch.where(delta.abs() < clip, values, clipped)
+    value_loss = 0.5 * (values - batch["returns"]).pow(2).mean()
+    entropy = entropy.float().mean()
+    total = action_loss + cfg.value_loss_coef * value_loss - cfg.entropy_coef * entropy
+    parts = {"action_loss": action_loss, "value_loss": value_loss, "entropy": entropy}
+    for name, loss in aux_losses.items():
+        total = total + loss.float()
+        parts[f"aux/{name}"] = loss.float()
+    with torch.no_grad():
+        parts["clip_fraction"] = ((ratio - 1.0).abs() > clip).float().mean()
+        parts["approx_kl"] = ((ratio - 1.0) - torch.log(ratio)).mean()
+    return total, parts
+
+
+def _all_agree(ok: bool, device) -> bool:
+    """True only if every DD-PPO worker says ``ok``."""
+    if not (dist.is_available() and dist.is_initialized()):
+        return ok
+    flag = torch.tensor([0.0 if ok else 1.0], device=device)
+    dist.all_reduce(flag)
+    return flag.item() == 0.0
+
+
+class PPO:
+    def __init__(self, policy: nn.Module, cfg: PPOConfig, evaluate: nn.Module | None = None, bf16: bool = False):
+        """``evaluate``: the module whose forward is ``evaluate_actions`` (a DDP wrapper under DD-PPO)."""
+        self.policy, self.cfg = policy, cfg
+        self.evaluate = evaluate if evaluate is not None else EvaluateActions(policy)
+        self.params = [p for p in policy.parameters() if p.requires_grad]
+        self.optimizer = torch.optim.Adam(self.params, lr=cfg.lr, eps=cfg.eps)
+        self.clip = cfg.clip
+        self.bf16 = bf16
+
+    def set_progress(self, fraction_done: float) -> None:
+        """Linear lr / clip decay to 0 over the run, when enabled."""
+        left = max(0.0, 1.0 - fraction_done)
+        lr = self.cfg.lr * (left if self.cfg.linear_lr_decay else 1.0)
+        for group in self.optimizer.param_groups:
+            group["lr"] = lr
+        self.clip = self.cfg.clip * (left if self.cfg.linear_clip_decay else 1.0)
+
+    @property
+    def lr(self) -> float:
+        return self.optimizer.param_groups[0]["lr"]
+
+    def _autocast(self, device):
+        return torch.autocast(device.type, dtype=torch.bfloat16) if self.bf16 else nullcontext()
+
+    def update(self, storage: RolloutStorage) -> dict[str, float]:
+        """Run ``ppo_epochs`` x ``num_mini_batch`` gradient steps; return averaged statistics.
+
+        The returned dict has ``skipped`` = 1.0 when a non-finite loss aborted the update.
+        """
+        cfg, device = self.cfg, storage.device
+        backup = (copy.deepcopy(self.policy.state_dict()), copy.deepcopy(self.optimizer.state_dict()))
+        sums: dict[str, float] = defaultdict(float)
+        count = 0
+        self.policy.train()
+        for _ in range(cfg.ppo_epochs):
+            for batch in storage.minibatches(cfg.num_mini_batch):
+                with self._autocast(device):
+                    out = self.evaluate(batch["obs"], batch["states"], batch["prev_actions"], batch["masks"],
+                                        batch["actions"])
+                loss, parts = ppo_loss(out, batch, self.clip, cfg)
+                if not _all_agree(bool(torch.isfinite(loss)), device):
+                    return self._abort(backup, f"loss is {loss.item()}")
+                self.optimizer.zero_grad(set_to_none=True)
+                loss.backward()
+                grad_norm = nn.utils.clip_grad_norm_(self.params, cfg.max_grad_norm)
+                if not _all_agree(bool(torch.isfinite(grad_norm)), device):
+                    return self._abort(backup, f"gradient norm is {grad_norm.item()}")
+                self.optimizer.step()
+                for k, v in parts.items():
+                    sums[k] += float(v)
+                sums["grad_norm"] += float(grad_norm)
+                sums["loss"] += float(loss)
+                count += 1
+        self.policy.eval()
+        stats = {k: v / count for k, v in sums.items()}
+        stats["skipped"] = 0.0
+        return stats
+
+    def _abort(self, backup, why: str) -> dict[str, float]:
+        self.policy.load_state_dict(backup[0])
+        self.optimizer.load_state_dict(backup[1])
+        self.optimizer.zero_grad(set_to_none=True)
+        self.policy.eval()
+        warnings.warn(f"PPO update skipped: {why} (non-finite); the last good weights are kept", RuntimeWarning,
+                      stacklevel=3)
+        return {"skipped": 1.0}

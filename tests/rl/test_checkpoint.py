@@ -1,0 +1,83 @@
+"""Atomic checkpoint writes, retention, RNG capture, and the errors for checkpoints that do not fit."""
+
+import random
+
+import numpy as np
+import pytest
+import torch
+from torch import nn
+
+from rfsg.rl import checkpoint as ck
+
+
+def _payload(model, step):
+    return {"model": model.state_dict(), "config": {}, "counters": {"update": step}}
+
+
+def test_keeps_last_k_and_latest(tmp_path):
+    model = nn.Linear(3, 2)
+    for step in (1, 2, 3, 4, 5):
+        ck.save_checkpoint(_payload(model, step), tmp_path, step, keep=2)
+    assert [p.name for p in ck.numbered_checkpoints(tmp_path)] == ["ckpt.0000004.pt", "ckpt.0000005.pt"]
+    assert ck.load_checkpoint(tmp_path / "latest.pt")["counters"]["update"] == 5
+    assert not list(tmp_path.glob(".*tmp")), "temp files must not be left behind"
+
+
+def test_failed_write_leaves_previous_file_intact(tmp_path):
+    path = tmp_path / "x.pt"
+    ck.atomic_save({"model": {}, "config": {}, "v": 1}, path)
+
+    class Unpicklable:
+        def __reduce__(self):
+            raise RuntimeError("boom")
+
+    with pytest.raises(RuntimeError, match="boom"):
+        ck.atomic_save({"v": Unpicklable()}, path)
+    assert torch.load(path, weights_only=False)["v"] == 1
+    assert [p.name for p in tmp_path.iterdir()] == ["x.pt"]
+
+
+def test_rng_roundtrip():
+    state = ck.capture_rng()
+    a = (random.random(), np.random.rand(), torch.rand(1).item())
+    ck.restore_rng(state)
+    assert (random.random(), np.random.rand(), torch.rand(1).item()) == a
+
+
+def test_mismatch_error_names_keys_and_shapes():
+    small, big = nn.Sequential(nn.Linear(3, 4), nn.Linear(4, 2)), nn.Sequential(nn.Linear(3, 8), nn.Linear(8, 2))
+    state = big.state_dict()
+    state["extra.weight"] = torch.zeros(1)
+    with pytest.raises(ck.CheckpointError) as e:
+        ck.load_model_state(small, state, source="run.pt")
+    msg = str(e.value)
+    assert "run.pt was saved from a different model config" in msg
+    assert "shape differs: 0.weight model (4, 3) vs checkpoint (8, 3)" in msg
+    assert "unexpected in checkpoint: extra.weight" in msg
+
+
+def test_init_from_skips_action_keys_and_misfits(tmp_path):
+    class Net(nn.Module):
+        def __init__(self, hidden):
+            super().__init__()
+            self.body = nn.Linear(3, 4)
+            self.action_head = nn.Linear(4, 5)
+            self.critic = nn.Linear(4, hidden)
+
+    src, dst = Net(1), Net(2)
+    ck.atomic_save({"model": src.state_dict(), "config": {}}, tmp_path / "src.pt")
+    before = dst.action_head.weight.clone()
+    loaded, skipped = ck.init_from(dst, tmp_path / "src.pt")
+    assert loaded == ["body.weight", "body.bias"]
+    assert torch.equal(dst.body.weight, src.body.weight)
+    assert torch.equal(dst.action_head.weight, before)
+    assert any(s.startswith("action_head.weight (action-dependent)") for s in skipped)
+    assert any(s.startswith("critic.weight (shape (1, 4) vs (2, 4))") for s in skipped)
+
+
+def test_not_a_checkpoint(tmp_path):
+    torch.save([1, 2], tmp_path / "a.pt")
+    with pytest.raises(ck.CheckpointError, match="not an rfsg checkpoint"):
+        ck.load_checkpoint(tmp_path / "a.pt")
+    with pytest.raises(ck.CheckpointError, match="checkpoint not found"):
+        ck.load_checkpoint(tmp_path / "b.pt")
