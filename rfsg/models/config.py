@@ -3,15 +3,89 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
+
+FUSIONS = (
+    # Tab. "feature fusion architecture": FiLM (the FGPrompt baseline) and its ablations.
+    "film",
+    "film_wo_w1",
+    "film_wo_w2",
+    "film_wo_w1_w2",
+    # Tab. "ablation of SCA": a feature-focus module on the goal feature in front of FiLM's W1.
+    "cam",
+    "sam",
+    "sca_serial",
+    "sca_parallel_add",
+    "sca_wo_channel",
+    "sca_wo_spatial",
+    "sca",
+    # Tab. "ablation of WDM": WDM in place of FiLM's 1x1 convolutions.
+    "wdm",
+    "wdm_wo_a",
+    "wdm_wo_x",
+    "wdm_wo_b",
+    # The full method: SCA feeding WDM (Eqs. 1-7).
+    "rfsg",
+)
 
 
 @dataclass
 class ModelConfig:
     fusion: str = "rfsg"
-    """Goal-guided fusion at the end of each ResNet9 stage: film (FGPrompt) or rfsg (SCA + WDM), or an ablation row."""
+    """Goal-guided fusion at the end of each ResNet9 stage (Eq. 1): film (FGPrompt), rfsg (SCA + WDM),
+    or an ablation row: film_wo_w1, film_wo_w2, film_wo_w1_w2, cam, sam, sca_serial, sca_parallel_add,
+    sca_wo_channel, sca_wo_spatial, sca, wdm, wdm_wo_a, wdm_wo_x, wdm_wo_b (see docs/model.md)."""
+    sca_scale: Literal["width", "channels"] = "width"
+    """SCA temperature sqrt(d_k): width = the token length W the dot product runs over (official code);
+    channels = the number of channels, as the paper's text defines d_k."""
     distill: bool = True
-    """Self-distillation auxiliary loss (Eqs. 8-10); training only."""
+    """Self-distillation auxiliary loss (Eqs. 8-10); computed in evaluate_actions only."""
+    distill_loss: Literal["cosine", "mse"] = "cosine"
+    """cosine: 1 - cos between the SimAM 3D weights (the paper, Eq. 10); mse: MSE between the
+    channel-averaged SimAM maps (the official code)."""
+    distill_coef: float = 1.0
+    """Weight of the distillation loss in the PPO loss (the official code adds it with weight 1)."""
+    simam_lambda: float = 1e-4
+    """SimAM regulariser lambda (Eq. 9)."""
     scene_graph: bool = True
-    """Image scene graph branch F_env (Eqs. 11-15)."""
+    """Image scene graph branch F_env (Eqs. 11-16)."""
+    graph_nodes: int = 16
+    """N: nodes per environment's memory; when full, a new node replaces the most similar one."""
+    graph_adjacency_norm: Literal["symmetric", "none"] = "symmetric"
+    """symmetric: D^-1/2 (G + I) D^-1/2 (the G-hat of Eq. 15, degrees of |G + I|); none: G + I (official)."""
+    graph_last_relu: bool = True
+    """ReLU after the third GCN layer too, as Eq. 15 writes it; false = the official code (linear last layer)."""
+    graph_goal_residual: bool = False
+    """Add Conv1x1(F_goal) to F_env as the official code does; false = Eq. 16 exactly."""
+    graph_dropout: float = 0.0
+    """Dropout between GCN layers (official 0.1). Non-zero breaks the act / evaluate_actions equality in train mode."""
+    node_encoder: str | None = None
+    """Frozen ResNet9 of the scene-graph nodes: a file made by `rfsg encoder export --from-checkpoint C`.
+    null = a frozen random-init ResNet9 seeded by node_encoder_seed (a quick-start setting)."""
+    node_encoder_seed: int = 0
+    """Seed of the random node encoder used when node_encoder is null."""
+    class_log_offset: float = 2.0
+    """O_class = log(class_id + offset) (the official code uses 2, so class 0 stays finite)."""
+    instance_dim: int = 32
+    """Width of the instance feature F_Instance (Eq. 11)."""
+    instance_mlp_frozen: bool = False
+    """Freeze the instance MLP at its seeded init, like the official random, never trained position_emb."""
     hidden_size: int = 128
+    """GRU hidden size and visual fc output."""
     num_recurrent_layers: int = 2
+    """GRU layers."""
+    prev_action_dim: int = 32
+    """Size of the previous-action embedding (Embedding(num_actions + 1, d); index 0 = episode start)."""
+
+    def validate(self) -> None:
+        from rfsg.config import ConfigError
+
+        if self.fusion not in FUSIONS:
+            raise ConfigError(f"'model.fusion' must be one of {list(FUSIONS)}, got {self.fusion!r}")
+        for name in ("graph_nodes", "instance_dim", "hidden_size", "num_recurrent_layers", "prev_action_dim"):
+            if getattr(self, name) <= 0:
+                raise ConfigError(f"'model.{name}' must be positive, got {getattr(self, name)}")
+        if not 0.0 <= self.graph_dropout < 1.0:
+            raise ConfigError(f"'model.graph_dropout' must lie in [0, 1), got {self.graph_dropout}")
+        if self.class_log_offset <= 0:
+            raise ConfigError(f"'model.class_log_offset' must be positive (log of class 0), got {self.class_log_offset}")

@@ -1,0 +1,84 @@
+"""The actor-critic: encoder -> core -> heads (sample-factory split), with habitat's policy API.
+
+``a_t ~ pi([F_backbone ; F_env] + a_{t-1} | h_{t-1})`` (Eq. 17): the visual embedding (128) and a
+previous-action embedding (32; index 0 = "episode start") go into a 2-layer GRU; a categorical actor
+(orthogonal init, gain 0.01) and a critic (orthogonal, gain 1) read its output.
+
+The recurrent state is a dict of batch-first tensors: ``rnn`` (B, layers, hidden) and, with the scene
+graph, its memory (``graph_nodes``, ``graph_valid``, ``graph_adj``). ``act`` takes the state that came
+out of the previous step and the ``masks`` of this one (0 = this step starts an episode);
+``evaluate_actions`` takes, for each step, the state that was fed to ``act`` and recomputes exactly
+what ``act`` did (the scene graph from the stored memory of each step, the GRU over the masked sequence).
+The normaliser updates its statistics in train mode only: act in eval mode for rollouts.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+from torch.distributions import Categorical
+
+from rfsg.models.config import ModelConfig
+from rfsg.models.core import MaskedGRU
+from rfsg.models.encoder import GoalFusionEncoder
+from rfsg.models.scene_graph import NodeEncoder
+
+
+def _flat(x: torch.Tensor) -> torch.Tensor:
+    return x.reshape(x.shape[0] * x.shape[1], *x.shape[2:])
+
+
+class RFSGPolicy(nn.Module):
+    def __init__(self, cfg: ModelConfig, resolution: int, num_actions: int, node_encoder: NodeEncoder | None = None):
+        super().__init__()
+        self.num_actions = num_actions
+        self.encoder = GoalFusionEncoder(cfg, resolution, node_encoder)
+        self.prev_action_embedding = nn.Embedding(num_actions + 1, cfg.prev_action_dim)
+        self.core = MaskedGRU(cfg.hidden_size + cfg.prev_action_dim, cfg.hidden_size, cfg.num_recurrent_layers)
+        self.actor = nn.Linear(cfg.hidden_size, num_actions)
+        self.critic = nn.Linear(cfg.hidden_size, 1)
+        for head, gain in ((self.actor, 0.01), (self.critic, 1.0)):
+            nn.init.orthogonal_(head.weight, gain=gain)
+            nn.init.zeros_(head.bias)
+
+    def initial_state(self, batch_size: int, device) -> dict[str, torch.Tensor]:
+        return {"rnn": self.core.initial_state(batch_size, device), **self.encoder.initial_state(batch_size, device)}
+
+    def _core_input(self, obs, state, prev_actions, masks, with_aux):
+        graph_state = {k: v for k, v in state.items() if k != "rnn"}
+        visual, aux, new_graph = self.encoder(obs, graph_state, masks, with_aux)
+        prev = self.prev_action_embedding(((prev_actions.view(-1) + 1) * masks.view(-1).long()))
+        return torch.cat([visual, prev], dim=-1), aux, new_graph
+
+    def _step(self, obs, state, prev_actions, masks):
+        x, _, new_graph = self._core_input(obs, state, prev_actions, masks, with_aux=False)
+        out, rnn = self.core.step(x, state["rnn"], masks)
+        return out, {"rnn": rnn, **new_graph}
+
+    def act(self, obs, state, prev_actions, masks, deterministic: bool = False):
+        """-> (value (B, 1), action (B, 1), log_prob (B, 1), new_state)."""
+        out, new_state = self._step(obs, state, prev_actions, masks)
+        dist = Categorical(logits=self.actor(out))
+        action = dist.probs.argmax(-1) if deterministic else dist.sample()
+        return self.critic(out), action.unsqueeze(-1), dist.log_prob(action).unsqueeze(-1), new_state
+
+    def get_value(self, obs, state, prev_actions, masks) -> torch.Tensor:
+        out, _ = self._step(obs, state, prev_actions, masks)
+        return self.critic(out)
+
+    def evaluate_actions(self, obs, states, prev_actions, masks, actions):
+        """Time-major (T, N, ...) inputs -> (value, log_prob, entropy) each (T, N, 1), and ``aux_losses``
+        (``{"distill": weighted loss}`` with self-distillation, else empty)."""
+        T, N = masks.shape[:2]
+        flat_obs = {k: _flat(v) for k, v in obs.items()}
+        flat_state = {k: _flat(v) for k, v in states.items() if k != "rnn"}
+        x, aux, _ = self._core_input(flat_obs, flat_state, _flat(prev_actions), _flat(masks), with_aux=True)
+        out, _ = self.core.sequence(x.view(T, N, -1), states["rnn"][0], masks)
+        dist = Categorical(logits=self.actor(out))
+        a = actions.view(T, N)
+        aux_losses = {} if aux is None else {"distill": aux}
+        return self.critic(out), dist.log_prob(a).unsqueeze(-1), dist.entropy().unsqueeze(-1), aux_losses
+
+
+def trainable_parameters(module: nn.Module) -> int:
+    return sum(p.numel() for p in module.parameters() if p.requires_grad)

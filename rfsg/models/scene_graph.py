@@ -1,0 +1,259 @@
+"""Image scene graph (paper §III-B, Eqs. 11-15): one node memory per environment and a 3-layer GCN.
+
+Node (Eq. 12): ``F_Node = [F_Image ; F_Instance]``, where F_Image is the global-average-pooled last
+stage (256) of a frozen, pre-trained ResNet9 on the raw image, and F_Instance (Eq. 11) is
+``MLP([O_loc, log(c + offset), O_conf])`` averaged over the frame's valid detections (zeros if none).
+
+Memory (part of the recurrent state, so PPO's evaluate_actions sees what act saw): up to N nodes per
+environment, emptied where ``masks == 0``; the goal is inserted at the start of an episode and the
+observation at every step. While there is room a node goes in the first free slot; when the memory is
+full it replaces the most similar node (highest cosine), as the official code does. The adjacency
+G (Eq. 14: cosine similarity, 1 on the diagonal = the self-loops) is kept up to date incrementally:
+an insertion computes only the new node's row.
+
+Everything is batched over environments with validity masks; stored nodes are constants (the
+detached memory), the node inserted in this step carries the instance MLP's gradient.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from rfsg.models.resnet import STAGE_CHANNELS, ResNet9
+
+NODE_ENCODER_FORMAT = "rfsg-node-encoder-v1"
+IMAGE_FEATURE_DIM = STAGE_CHANNELS[-1]
+
+
+class NodeEncoder(nn.Module):
+    """Frozen ResNet9 -> GAP of the last stage (F_Image, 256) on uint8 (B, H, W, 3) images.
+
+    Inputs are scaled to [0, 1] and normalised with the statistics the encoder was trained with
+    (``mean``, ``var``), not the policy's own normaliser. It stays in eval mode and never takes gradients.
+    """
+
+    def __init__(self, mean: torch.Tensor, var: torch.Tensor):
+        super().__init__()
+        self.resnet = ResNet9(3)
+        self.register_buffer("mean", torch.as_tensor(mean, dtype=torch.float32).view(1, 3, 1, 1).clone())
+        self.register_buffer("var", torch.as_tensor(var, dtype=torch.float32).view(1, 3, 1, 1).clone())
+        self.requires_grad_(False)
+        self.eval()
+
+    def train(self, mode: bool = True) -> "NodeEncoder":
+        return super().train(False)
+
+    @torch.no_grad()
+    def forward(self, images: torch.Tensor) -> torch.Tensor:
+        x = images.permute(0, 3, 1, 2).float() / 255.0
+        x = (x - self.mean) * torch.rsqrt(self.var.clamp_min(1e-2))
+        return self.resnet(x)[-1].mean((2, 3))
+
+
+def random_node_encoder(seed: int) -> NodeEncoder:
+    """A frozen random-init ResNet9, identical for a given seed whatever the global RNG state.
+
+    Statistics of uniform [0, 1] pixels (mean 1/2, variance 1/12) stand in for trained ones.
+    """
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(seed)
+        return NodeEncoder(torch.full((3,), 0.5), torch.full((3,), 1.0 / 12.0))
+
+
+def load_node_encoder(path: str | Path) -> NodeEncoder:
+    """Read a node-encoder file (docs/architecture.md, "Node encoder file")."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"node encoder file not found: {path}. Make one from a trained policy with "
+            f"`rfsg encoder export --from-checkpoint C --out {path}`, or set model.node_encoder=null "
+            f"for a frozen random-init encoder (quick start)."
+        )
+    data = torch.load(path, map_location="cpu", weights_only=True)
+    if not isinstance(data, dict) or data.get("format") != NODE_ENCODER_FORMAT:
+        found = data.get("format") if isinstance(data, dict) else type(data).__name__
+        raise ValueError(f"{path} is not a node-encoder file (format {found!r}, expected {NODE_ENCODER_FORMAT!r}); "
+                         f"make one with `rfsg encoder export --from-checkpoint C --out {path}`")
+    encoder = NodeEncoder(data["mean"], data["var"])
+    encoder.resnet.load_state_dict(data["state_dict"])
+    return encoder
+
+
+def export_node_encoder(policy: nn.Module, path: str | Path, source: str = "") -> None:
+    """Write the goal stream of ``policy`` (and its normaliser statistics) as a node-encoder file."""
+    enc = policy.encoder
+    goal = slice(3, 6)  # the normaliser runs over [rgb ; imagegoal]
+    data = {
+        "format": NODE_ENCODER_FORMAT,
+        "state_dict": {k: v.detach().cpu().clone() for k, v in enc.goal.state_dict().items()},
+        "mean": enc.normalizer._mean.detach().cpu().view(-1)[goal].clone(),
+        "var": enc.normalizer._var.detach().cpu().view(-1)[goal].clone(),
+        "source": source,
+    }
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    torch.save(data, tmp)
+    tmp.replace(path)
+
+
+class InstanceEncoder(nn.Module):
+    """F_Instance (Eq. 11): ``MLP([x1, y1, x2, y2, log(c + offset), conf])`` averaged over valid detections."""
+
+    def __init__(self, dim: int = 32, class_log_offset: float = 2.0):
+        super().__init__()
+        self.offset = class_log_offset
+        self.mlp = nn.Sequential(nn.Linear(6, dim), nn.ReLU(inplace=True), nn.Linear(dim, dim))
+
+    def forward(self, detections: torch.Tensor, num_detections: torch.Tensor) -> torch.Tensor:
+        """``detections`` (B, K, 6) rows ``(x1, y1, x2, y2, conf, class)`` with boxes in [0, 1]; ``num_detections`` (B, 1)."""
+        det = detections.float()
+        inp = torch.cat([det[..., :4], torch.log(det[..., 5:6].clamp_min(0) + self.offset), det[..., 4:5]], dim=-1)
+        valid = torch.arange(det.shape[1], device=det.device) < num_detections.view(-1, 1)  # (B, K)
+        out = self.mlp(inp) * valid.unsqueeze(-1)
+        return out.sum(1) / valid.sum(1, keepdim=True).clamp_min(1)
+
+
+class SceneGraphMemory:
+    """Batched per-environment node memory: ``nodes`` (B, N, D), ``valid`` (B, N) in {0, 1}, ``adj`` (B, N, N).
+
+    Valid slots always form a prefix (slots fill in order and are only overwritten, never freed,
+    until the episode ends).
+    """
+
+    def __init__(self, capacity: int, dim: int):
+        self.capacity, self.dim = capacity, dim
+
+    def initial(self, batch_size: int, device) -> dict[str, torch.Tensor]:
+        n, d = self.capacity, self.dim
+        return {
+            "graph_nodes": torch.zeros(batch_size, n, d, device=device),
+            "graph_valid": torch.zeros(batch_size, n, device=device),
+            "graph_adj": torch.zeros(batch_size, n, n, device=device),
+        }
+
+    @staticmethod
+    def reset(mem: dict[str, torch.Tensor], masks: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Empty the memories of environments whose episode starts (``masks`` (B, 1) == 0)."""
+        m = masks.view(-1).to(mem["graph_nodes"].dtype)
+        return {
+            "graph_nodes": mem["graph_nodes"] * m[:, None, None],
+            "graph_valid": mem["graph_valid"] * m[:, None],
+            "graph_adj": mem["graph_adj"] * m[:, None, None],
+        }
+
+    def insert(self, mem: dict[str, torch.Tensor], feature: torch.Tensor, where: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Insert ``feature`` (B, D) into the memories where ``where`` (B,) is True."""
+        nodes, valid, adj = mem["graph_nodes"], mem["graph_valid"] > 0.5, mem["graph_adj"]
+        sim = torch.einsum("bnd,bd->bn", F.normalize(nodes, dim=-1), F.normalize(feature, dim=-1))
+        count = valid.sum(1)
+        most_similar = sim.masked_fill(~valid, float("-inf")).argmax(1)
+        slot = torch.where(count >= self.capacity, most_similar, count.clamp(max=self.capacity - 1))
+        put = F.one_hot(slot, self.capacity).bool() & where.view(-1, 1)  # (B, N)
+        new_valid = valid | put
+        # The new node's row: cosine to every other (unchanged) node, 1 to itself (the self-loop).
+        row = torch.where(put, torch.ones_like(sim), sim) * new_valid
+        new_adj = torch.where(put[:, :, None], row[:, None, :], adj)
+        new_adj = torch.where(put[:, None, :], row[:, :, None], new_adj)
+        return {
+            "graph_nodes": torch.where(put[:, :, None], feature[:, None, :], nodes),
+            "graph_valid": new_valid.to(mem["graph_valid"].dtype),
+            "graph_adj": new_adj,
+        }
+
+    @staticmethod
+    def full_adjacency(nodes: torch.Tensor, valid: torch.Tensor) -> torch.Tensor:
+        """Eq. 14 recomputed from scratch (the reference for the incremental update)."""
+        v = (valid > 0.5).to(nodes.dtype)
+        unit = F.normalize(nodes, dim=-1)
+        adj = unit @ unit.transpose(1, 2)
+        eye = torch.eye(nodes.shape[1], dtype=torch.bool, device=nodes.device)
+        adj = torch.where(eye, torch.ones_like(adj), adj)
+        return adj * v[:, :, None] * v[:, None, :]
+
+
+class GraphConv(nn.Module):
+    """``G_hat H W + b`` (one layer of Eq. 15); xavier-normal weights with gain 0.02 and zero bias (official)."""
+
+    def __init__(self, in_dim: int, out_dim: int):
+        super().__init__()
+        self.weight = nn.Parameter(torch.empty(in_dim, out_dim))
+        self.bias = nn.Parameter(torch.zeros(out_dim))
+        nn.init.xavier_normal_(self.weight, gain=0.02)
+
+    def forward(self, adj: torch.Tensor, h: torch.Tensor) -> torch.Tensor:
+        return adj @ (h @ self.weight) + self.bias
+
+
+class GCN(nn.Module):
+    """Three graph convolutions 288 -> 128 -> 64 -> 32 with ReLU, averaged over the valid nodes: H_graph (Eq. 15)."""
+
+    def __init__(self, in_dim: int, out_dim: int = 32, norm: str = "symmetric", last_relu: bool = True,
+                 dropout: float = 0.0):
+        super().__init__()
+        dims = (in_dim, 128, 64, out_dim)
+        self.layers = nn.ModuleList(GraphConv(dims[i], dims[i + 1]) for i in range(3))
+        self.norm, self.last_relu = norm, last_relu
+        self.dropout = nn.Dropout(dropout)
+
+    def normalized(self, adj: torch.Tensor) -> torch.Tensor:
+        if self.norm == "none":
+            return adj
+        # Degrees of |G|: cosines can be negative, and a signed degree can vanish.
+        d = adj.abs().sum(-1).clamp_min(1e-6).rsqrt()
+        return adj * d[:, :, None] * d[:, None, :]
+
+    def forward(self, nodes: torch.Tensor, adj: torch.Tensor, valid: torch.Tensor) -> torch.Tensor:
+        a = self.normalized(adj)
+        h = nodes
+        for i, layer in enumerate(self.layers):
+            h = layer(a, h)
+            if i < 2 or self.last_relu:
+                h = torch.relu(h)
+            if i < 2:
+                h = self.dropout(h)
+        v = valid.to(h.dtype).unsqueeze(-1)
+        return (h * v).sum(1) / v.sum(1).clamp_min(1)
+
+
+class SceneGraph(nn.Module):
+    """Per-step memory update and GCN read-out: ``step`` returns H_graph (B, 32) and the new memory."""
+
+    def __init__(self, node_encoder: NodeEncoder, capacity: int = 16, instance_dim: int = 32,
+                 class_log_offset: float = 2.0, norm: str = "symmetric", last_relu: bool = True,
+                 dropout: float = 0.0, out_dim: int = 32):
+        super().__init__()
+        self.node_encoder = node_encoder
+        self.instance = InstanceEncoder(instance_dim, class_log_offset)
+        self.node_dim = IMAGE_FEATURE_DIM + instance_dim
+        self.memory = SceneGraphMemory(capacity, self.node_dim)
+        self.gcn = GCN(self.node_dim, out_dim, norm, last_relu, dropout)
+
+    def initial_state(self, batch_size: int, device) -> dict[str, torch.Tensor]:
+        return self.memory.initial(batch_size, device)
+
+    def _goal_nodes(self, goal: torch.Tensor, start: torch.Tensor) -> torch.Tensor:
+        """Node features of the goal images of starting episodes (zeros elsewhere, never read).
+
+        Only those goals are encoded; the env gives no detections for the goal image, so its
+        instance part is the empty-set feature, zeros.
+        """
+        nodes = torch.zeros(goal.shape[0], self.node_dim, device=goal.device)
+        idx = start.nonzero().squeeze(1)
+        if idx.numel():
+            nodes[idx, :IMAGE_FEATURE_DIM] = self.node_encoder(goal[idx])
+        return nodes
+
+    def step(self, obs: dict[str, torch.Tensor], mem: dict[str, torch.Tensor], masks: torch.Tensor):
+        start = masks.view(-1) < 0.5
+        mem = self.memory.reset(mem, masks)
+        mem = self.memory.insert(mem, self._goal_nodes(obs["imagegoal"], start), start)
+        obs_node = torch.cat([self.node_encoder(obs["rgb"]),
+                              self.instance(obs["detections"], obs["num_detections"])], dim=-1)
+        mem = self.memory.insert(mem, obs_node, torch.ones_like(start))
+        h_graph = self.gcn(mem["graph_nodes"], mem["graph_adj"], mem["graph_valid"])
+        return h_graph, {k: v.detach() for k, v in mem.items()}
