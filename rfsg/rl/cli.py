@@ -1,9 +1,59 @@
-"""Command-line subcommands of this subpackage. Keep imports of heavy modules inside the handlers."""
+"""``rfsg train`` and ``rfsg bench train``. Heavy imports stay inside the handlers."""
+
+from __future__ import annotations
+
+import argparse
+
+TRAIN_EPILOG = """\
+examples:
+  rfsg train --config configs/rfsg.yaml train.run_dir=runs/rfsg
+  rfsg train --config configs/rfsg.yaml train.run_dir=runs/rfsg --resume
+  rfsg train --config configs/rfsg.yaml --init-from runs/film/ckpt/latest.pt train.run_dir=runs/rfsg_ft
+  torchrun --nproc_per_node=2 -m rfsg train --config configs/rfsg.yaml train.run_dir=runs/ddppo
+"""
+
+
+def _train(args) -> int:
+    from rfsg.config import load_config
+    from rfsg.rl.trainer import train
+
+    overrides = list(args.overrides)
+    if args.init_from:
+        overrides.append(f"train.init_from={args.init_from}")
+    cfg = load_config(args.config, overrides)
+    path = train(cfg, resume=args.resume)
+    if path is not None:
+        print(f"final checkpoint: {path}")
+    return 0
 
 
 def register(sub) -> None:
-    """Add this subpackage's subcommands to the top-level ``rfsg`` parser."""
+    p = sub.add_parser("train", help="train a policy with PPO / DD-PPO (see docs/training.md)",
+                       epilog=TRAIN_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--config", help="YAML config (e.g. configs/rfsg.yaml); defaults are the paper's settings")
+    p.add_argument("overrides", nargs="*", metavar="key=value", help="config overrides, e.g. ppo.lr=1e-4")
+    p.add_argument("--resume", action="store_true", help="continue the run in train.run_dir from ckpt/latest.pt")
+    p.add_argument("--init-from", metavar="CKPT", help="fine-tune from another run's checkpoint "
+                   "(skips action-dependent keys, re-initialises the critic; prints loaded/skipped keys)")
+    p.set_defaults(func=_train)
+
+
+def _bench_train(args) -> int:
+    from rfsg.rl.bench import run_benchmark
+
+    run_benchmark(args)
+    return 0
 
 
 def register_bench(bench_sub) -> None:
-    """Add this subpackage's ``rfsg bench <name>`` benchmarks."""
+    p = bench_sub.add_parser("train", help="training frames/s, learner samples/s and peak memory (film, rfsg; 64, 128 px)")
+    p.add_argument("--json", metavar="PATH", help="also write the results as JSON")
+    p.add_argument("--fusions", default="film,rfsg", help="comma-separated model.fusion values")
+    p.add_argument("--resolutions", default="64,128", help="comma-separated env.resolution values")
+    p.add_argument("--num-envs", type=int, default=4)
+    p.add_argument("--num-steps", type=int, default=32, help="rollout length per update")
+    p.add_argument("--updates", type=int, default=2, help="timed updates after one warm-up update")
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--bf16", choices=["off", "on", "both"], default="both")
+    p.add_argument("--device", default="auto")
+    p.set_defaults(func=_bench_train)

@@ -128,9 +128,9 @@ class PPO:
                     return self._abort(backup, f"gradient norm is {grad_norm.item()}")
                 self.optimizer.step()
                 for k, v in parts.items():
-                    sums[k] += float(v)
-                sums["grad_norm"] += float(grad_norm)
-                sums["loss"] += float(loss)
+                    sums[k] += float(v.detach())
+                sums["grad_norm"] += float(grad_norm.detach())
+                sums["loss"] += float(loss.detach())
                 count += 1
         self.policy.eval()
         stats = {k: v / count for k, v in sums.items()}

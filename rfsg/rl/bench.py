@@ -1,0 +1,147 @@
+"""``rfsg bench train``: training throughput and peak memory (also ``benchmarks/train_throughput.py``).
+
+Two measurements per (fusion, resolution, precision), each in a fresh subprocess so that peak RSS
+belongs to that configuration alone:
+
+- **end-to-end**: the real trainer (MiniWorld envs, rollouts, GAE, PPO update) for 1 warm-up + k
+  updates; frames/s = env steps / (rollout + update time) over the timed updates, read from the run's
+  metrics.jsonl.
+- **learner**: the PPO update alone on a full rollout buffer (random images, real recurrent states);
+  samples/s = ppo_epochs * T * N / update time, i.e. observation+goal pairs through forward+backward,
+  the unit of the reference numbers in docs/training.md.
+
+Peak memory: the learner process's max RSS (env workers excluded), and ``torch.cuda.max_memory_allocated``
+on CUDA.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+
+def _peak_memory(device) -> dict:
+    import torch
+
+    out = {"peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
+    if device.type == "cuda":
+        out["cuda_max_allocated_mb"] = torch.cuda.max_memory_allocated(device) / 2**20
+    return out
+
+
+def _config(spec: dict, run_dir: str):
+    from rfsg.config import load_config
+
+    T, N = spec["num_steps"], spec["num_envs"]
+    return load_config(None, [
+        f"model.fusion={spec['fusion']}", f"env.resolution={spec['resolution']}", f"device={spec['device']}",
+        f"train.num_envs={N}", f"ppo.num_steps={T}", f"train.total_frames={T * N * (1 + spec['updates'])}",
+        f"train.bf16={spec['bf16']}", f"train.num_threads={spec['threads']}", f"train.run_dir={run_dir}",
+        "train.log_interval=1", "train.progress=false", f"train.checkpoint_interval={10**6}",
+    ])
+
+
+def _end_to_end(spec: dict) -> dict:
+    from rfsg.rl.trainer import Trainer
+
+    with tempfile.TemporaryDirectory() as run_dir:
+        trainer = Trainer(_config(spec, run_dir))
+        try:
+            trainer.train()
+        finally:
+            trainer.close()
+        rows = [json.loads(line) for line in open(Path(run_dir) / "metrics.jsonl")][1:]
+        steps = spec["num_steps"] * spec["num_envs"] * len(rows)
+        rollout = sum(r["perf/rollout_s"] for r in rows)
+        update = sum(r["perf/update_s"] for r in rows)
+        return {"frames_per_s": steps / (rollout + update), "rollout_frames_per_s": steps / rollout,
+                "update_s": update / len(rows), **_peak_memory(trainer.device)}
+
+
+def _learner(spec: dict) -> dict:
+    import torch
+
+    from rfsg.config import resolve_device
+    from rfsg.models import build_policy
+    from rfsg.rl.ppo import PPO
+    from rfsg.rl.rollout import RolloutStorage
+
+    cfg = _config(spec, "unused")
+    torch.set_num_threads(spec["threads"])
+    torch.manual_seed(0)
+    device = resolve_device(cfg.device)
+    policy = build_policy(cfg).to(device).eval()
+    T, N, R = spec["num_steps"], spec["num_envs"], spec["resolution"]
+    k = cfg.env.max_detections
+    obs = {"rgb": torch.randint(0, 256, (N, R, R, 3), dtype=torch.uint8, device=device),
+           "imagegoal": torch.randint(0, 256, (N, R, R, 3), dtype=torch.uint8, device=device),
+           "detections": torch.zeros(N, k, 6, device=device),
+           "num_detections": torch.zeros(N, 1, dtype=torch.long, device=device)}
+    state = policy.initial_state(N, device)
+    storage = RolloutStorage(T, N, obs, state, device)
+    storage.start(obs, state)
+    with torch.no_grad():
+        for _ in range(T):
+            o, s, pa, m = storage.current()
+            value, action, log_prob, state = policy.act(o, s, pa, m)
+            storage.insert(o, state, action, log_prob, value, torch.randn(N, 1, device=device),
+                           torch.zeros(N, 1, device=device), torch.zeros(N, 1, device=device))
+        storage.compute_returns(policy.get_value(*storage.current()), 0.99, 0.95)
+    ppo = PPO(policy, cfg.ppo, bf16=spec["bf16"])
+    times = []
+    for _ in range(1 + spec["updates"]):
+        t0 = time.perf_counter()
+        ppo.update(storage)
+        if device.type == "cuda":
+            torch.cuda.synchronize(device)
+        times.append(time.perf_counter() - t0)
+    per_update = sorted(times[1:])[len(times[1:]) // 2]
+    return {"samples_per_s": cfg.ppo.ppo_epochs * T * N / per_update, "update_s": per_update,
+            "bytes_per_step": storage.bytes_per_step, **_peak_memory(device)}
+
+
+def _one(spec: dict) -> dict:
+    return _learner(spec) if spec["kind"] == "learner" else _end_to_end(spec)
+
+
+def run_benchmark(args) -> list[dict]:
+    precisions = {"off": [False], "on": [True], "both": [False, True]}[args.bf16]
+    results = []
+    env = {**os.environ, "OMP_NUM_THREADS": str(args.threads)}
+    for fusion in args.fusions.split(","):
+        for res in (int(r) for r in args.resolutions.split(",")):
+            for bf16 in precisions:
+                for kind in ("end_to_end", "learner"):
+                    spec = {"kind": kind, "fusion": fusion, "resolution": res, "bf16": bf16,
+                            "num_envs": args.num_envs, "num_steps": args.num_steps, "updates": args.updates,
+                            "threads": args.threads, "device": args.device}
+                    proc = subprocess.run([sys.executable, "-m", "rfsg.rl.bench", json.dumps(spec)], env=env,
+                                          capture_output=True, text=True)
+                    if proc.returncode != 0:
+                        print(proc.stderr[-3000:], file=sys.stderr)
+                        raise RuntimeError(f"benchmark failed for {spec}")
+                    row = {**spec, **json.loads(proc.stdout.strip().splitlines()[-1])}
+                    results.append(row)
+                    _print_row(row)
+    if args.json:
+        Path(args.json).write_text(json.dumps(results, indent=2))
+    return results
+
+
+def _print_row(r: dict) -> None:
+    rate = (f"{r['frames_per_s']:7.1f} frames/s (rollout {r['rollout_frames_per_s']:.0f})" if r["kind"] == "end_to_end"
+            else f"{r['samples_per_s']:7.1f} samples/s")
+    mem = f"peak RSS {r['peak_rss_mb']:.0f} MB" + (f", CUDA {r['cuda_max_allocated_mb']:.0f} MB"
+                                                   if "cuda_max_allocated_mb" in r else "")
+    print(f"{r['kind']:10s} {r['fusion']:5s} {r['resolution']:4d}px {'bf16' if r['bf16'] else 'fp32'}  "
+          f"{rate}  update {r['update_s']:.2f}s  {mem}", flush=True)
+
+
+if __name__ == "__main__":
+    print(json.dumps(_one(json.loads(sys.argv[1]))))

@@ -1,0 +1,274 @@
+"""The training loop: collect a rollout, compute GAE, run the PPO update, log, checkpoint. Repeat.
+
+One process = one DD-PPO worker with ``train.num_envs`` environments (``rfsg.rl.distributed``).
+
+Exact resume: at every checkpoint all environments are reset with fresh seeds derived from
+``(seed, env_epoch, rank)``, and the checkpoint holds every RNG state as it is at that moment. A run
+resumed from it therefore replays the same episodes, actions and minibatches as a run that was never
+interrupted (bit-exact on CPU with the same thread count). The unfinished episodes cut off by the
+reset are treated as truncated: the last rollout bootstraps them from V(s_T), and their metrics are
+not counted.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+import time
+from contextlib import nullcontext
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+from rfsg.config import Config, ConfigError, config_to_dict, resolve_device, save_config
+from rfsg.rl import checkpoint as ckpt_io
+from rfsg.rl.distributed import (DistInfo, StragglerCounter, all_gather_objects, barrier, init_distributed,
+                                 shutdown, worker_device, wrap_ddp)
+from rfsg.rl.logger import EpisodeWindow, RunLogger
+from rfsg.rl.ppo import PPO, EvaluateActions
+from rfsg.rl.rollout import RolloutStorage, obs_to_torch
+
+EPISODE_METRICS = ("success", "spl", "soft_spl", "distance_to_goal", "steps", "collisions")
+# Keys that may change between a run and its --resume without breaking it.
+RESUMABLE_CHANGES = ("train.total_frames", "train.progress", "train.log_interval", "train.keep_checkpoints",
+                     "device", "train.init_from")
+
+
+def seed_everything(seed: int) -> None:
+    random.seed(seed)
+    np.random.seed(seed % 2**32)
+    torch.manual_seed(seed)
+
+
+def env_seeds(cfg: Config, info: DistInfo, env_epoch: int) -> list[int]:
+    """Distinct seeds for every (epoch, worker, env); epoch 0 of a 1-worker run gives env i seed + i."""
+    n = cfg.train.num_envs
+    first = cfg.seed + (env_epoch * info.world_size + info.rank) * n
+    return [first + i for i in range(n)]
+
+
+def _flat(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        out.update(_flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v})
+    return out
+
+
+def check_resume_config(saved: dict, cfg: Config) -> None:
+    a, b = _flat(saved), _flat(config_to_dict(cfg))
+    diff = [f"{k}: checkpoint {a.get(k)!r}, now {b.get(k)!r}" for k in sorted(set(a) | set(b))
+            if a.get(k) != b.get(k) and k not in RESUMABLE_CHANGES]
+    if diff:
+        raise ConfigError("--resume with a config that differs from the run's:\n  " + "\n  ".join(diff)
+                          + "\nResume with the same config, or start a new run_dir (use --init-from to fine-tune).")
+
+
+def reset_critic(policy: nn.Module) -> None:
+    """Orthogonal gain 1, bias 0, as after the official pretrained load (``reset_critic: True``)."""
+    if hasattr(policy, "reset_critic"):
+        policy.reset_critic()
+        return
+    critic = getattr(policy, "critic", None)
+    if not isinstance(critic, nn.Linear):
+        raise ConfigError("train.init_reset_critic: the policy has neither reset_critic() nor a Linear .critic")
+    nn.init.orthogonal_(critic.weight)
+    nn.init.zeros_(critic.bias)
+
+
+class Trainer:
+    def __init__(self, cfg: Config, resume: bool = False):
+        self.cfg, tc = cfg, cfg.train
+        if cfg.ppo.num_mini_batch > tc.num_envs:
+            raise ConfigError(f"ppo.num_mini_batch ({cfg.ppo.num_mini_batch}) must not exceed train.num_envs "
+                              f"({tc.num_envs}): minibatches are split by environment")
+        if tc.num_threads:
+            torch.set_num_threads(tc.num_threads)
+        device = resolve_device(cfg.device)
+        self.info = init_distributed(tc.dist_backend, device)
+        self.device = worker_device(device, self.info)
+        seed_everything(cfg.seed + self.info.rank)
+        self.run_dir, self.ckpt_dir = Path(tc.run_dir), Path(tc.run_dir) / "ckpt"
+        self.frames_per_update = cfg.ppo.num_steps * tc.num_envs * self.info.world_size
+        self.num_updates = math.ceil(tc.total_frames / self.frames_per_update)
+        self.counters = {"update": 0, "frames": 0, "env_epoch": 0, "skipped_updates": 0, "wall_time": 0.0}
+        self.window = EpisodeWindow(tc.window)
+
+        from rfsg.envs import make_vector_env
+        from rfsg.models import build_policy
+
+        self.envs = make_vector_env(cfg.env, tc.num_envs, env_seeds(cfg, self.info, 0)[0])
+        self.policy = build_policy(cfg).to(self.device)
+        saved = self._load(resume)
+        evaluate = EvaluateActions(self.policy)
+        if self.info.distributed:
+            evaluate = wrap_ddp(evaluate, self.device)
+        self.ppo = PPO(self.policy, cfg.ppo, evaluate=evaluate, bf16=tc.bf16)
+        if saved is not None:
+            self.ppo.optimizer.load_state_dict(saved["optimizer"])
+            ckpt_io.restore_rng(saved["rng"][self.info.rank])
+        self.straggler = StragglerCounter(self.info, tc.sync_frac)
+        self.logger = RunLogger(self.run_dir, tc.total_frames, self.counters["frames"], self.info.is_main,
+                                tc.progress)
+        if self.info.is_main:
+            self.run_dir.mkdir(parents=True, exist_ok=True)
+            save_config(cfg, self.run_dir / "config.yaml")
+            (self.run_dir / "git_revision.txt").write_text(ckpt_io.git_revision() + "\n")
+        self._start_episodes()
+
+    # ----------------------------------------------------------------------------------------- state
+    def _load(self, resume: bool) -> dict | None:
+        latest = self.ckpt_dir / "latest.pt"
+        if resume:
+            if not latest.is_file():
+                raise ConfigError(f"--resume: no checkpoint at {latest}; start the run without --resume")
+            saved = ckpt_io.load_checkpoint(latest, map_location=self.device)
+            check_resume_config(saved["config"], self.cfg)
+            if len(saved["rng"]) != self.info.world_size:
+                raise ConfigError(f"--resume: the run had {len(saved['rng'])} workers, now {self.info.world_size}")
+            ckpt_io.load_model_state(self.policy, saved["model"], source=str(latest))
+            self.counters.update(saved["counters"])
+            self.window.load_state_dict(saved["window"])
+            return saved
+        if self.ckpt_dir.is_dir() and any(self.ckpt_dir.glob("*.pt")):
+            raise ConfigError(f"{self.ckpt_dir} already holds checkpoints: pass --resume to continue that run, "
+                              "or choose another train.run_dir")
+        if self.cfg.train.init_from:
+            loaded, skipped = ckpt_io.init_from(self.policy, self.cfg.train.init_from)
+            if self.cfg.train.init_reset_critic:
+                reset_critic(self.policy)
+            if self.info.is_main:
+                print(f"init-from {self.cfg.train.init_from}: loaded {len(loaded)} tensors, skipped {len(skipped)}")
+                for k in skipped:
+                    print(f"  skipped {k}")
+                for k in loaded:
+                    print(f"  loaded  {k}")
+        return None
+
+    def _start_episodes(self) -> None:
+        """Reset every environment with this epoch's seeds and start a fresh rollout from it."""
+        obs, _ = self.envs.reset(seed=env_seeds(self.cfg, self.info, self.counters["env_epoch"]))
+        obs = obs_to_torch(obs, self.device)
+        state = self.policy.initial_state(self.cfg.train.num_envs, self.device)
+        if not hasattr(self, "storage"):
+            self.storage = RolloutStorage(self.cfg.ppo.num_steps, self.cfg.train.num_envs, obs, state, self.device)
+        self.storage.start(obs, state)
+        self.episode_return = np.zeros(self.cfg.train.num_envs)
+
+    def save(self) -> Path | None:
+        rng = all_gather_objects(ckpt_io.capture_rng(), self.info)
+        if not self.info.is_main:
+            return None
+        payload = {"model": self.policy.state_dict(), "optimizer": self.ppo.optimizer.state_dict(),
+                   "config": config_to_dict(self.cfg), "counters": dict(self.counters), "rng": rng,
+                   "window": self.window.state_dict(), "git_revision": ckpt_io.git_revision(),
+                   "world_size": self.info.world_size}
+        return ckpt_io.save_checkpoint(payload, self.ckpt_dir, self.counters["update"], self.cfg.train.keep_checkpoints)
+
+    # ----------------------------------------------------------------------------------------- loop
+    def _autocast(self):
+        return torch.autocast(self.device.type, dtype=torch.bfloat16) if self.cfg.train.bf16 else nullcontext()
+
+    @torch.no_grad()
+    def collect_rollout(self) -> list[dict]:
+        """Step all envs ``ppo.num_steps`` times (fewer if preempted); return the finished episodes."""
+        st, episodes = self.storage, []
+        self.policy.eval()
+        for step in range(self.cfg.ppo.num_steps):
+            if self.straggler.should_stop(step, self.cfg.ppo.num_steps):
+                break
+            obs, state, prev_actions, masks = st.current()
+            with self._autocast():
+                value, action, log_prob, new_state = self.policy.act(obs, state, prev_actions, masks)
+            next_obs, reward, terminated, truncated, infos = self.envs.step(action.squeeze(-1).cpu().numpy())
+            boot = self._bootstrap_values(infos, terminated, truncated, new_state, action)
+            ended = np.logical_or(terminated, truncated)
+            self.episode_return += reward
+            for i in np.flatnonzero(ended):
+                episodes.append(self._episode_metrics(infos, i))
+                self.episode_return[i] = 0.0
+            as_col = lambda x: torch.as_tensor(np.asarray(x, dtype=np.float32), device=self.device).unsqueeze(-1)  # noqa: E731
+            st.insert(obs_to_torch(next_obs, self.device), new_state, action, log_prob.float(), value.float(),
+                      as_col(reward), as_col(ended), boot)
+        self.straggler.mark_done()
+        return episodes
+
+    def _bootstrap_values(self, infos, terminated, truncated, new_state, action) -> torch.Tensor:
+        """``V(final_obs)`` for envs cut off by the step limit (not for STOP), else 0 (see rfsg.rl.gae)."""
+        boot = torch.zeros(len(terminated), 1, device=self.device)
+        idx = np.flatnonzero(np.logical_and(truncated, np.logical_not(terminated)))
+        if len(idx) == 0 or not self.cfg.ppo.bootstrap_truncation:
+            return boot
+        final = infos["final_obs"]
+        obs = obs_to_torch({k: np.stack([final[i][k] for i in idx]) for k in final[idx[0]]}, self.device)
+        sel = torch.as_tensor(idx, device=self.device)
+        state = {k: v[sel] for k, v in new_state.items()}
+        with self._autocast():
+            v = self.policy.get_value(obs, state, action[sel], torch.ones(len(idx), 1, device=self.device))
+        boot[sel] = v.float()
+        return boot
+
+    def _episode_metrics(self, infos, i: int) -> dict[str, float]:
+        final = infos["final_info"]
+        out = {"reward": float(self.episode_return[i])}
+        for k in EPISODE_METRICS:
+            if k in final and final.get(f"_{k}", np.ones(len(self.episode_return), bool))[i]:
+                out[k] = float(final[k][i])
+        return out
+
+    def train(self) -> Path | None:
+        c, tc, info = self.counters, self.cfg.train, self.info
+        t_start, frames_start = time.time(), c["frames"]
+        last_path = None
+        while c["update"] < self.num_updates:
+            self.ppo.set_progress(c["update"] / self.num_updates)
+            t0 = time.time()
+            episodes = self.collect_rollout()
+            steps = self.storage.step
+            t_rollout = time.time() - t0
+            with torch.no_grad(), self._autocast():
+                next_value = self.policy.get_value(*self.storage.current()).float()
+            self.storage.compute_returns(next_value, self.cfg.ppo.gamma, self.cfg.ppo.gae_lambda)
+            stats = self.ppo.update(self.storage)
+            self.storage.after_update()
+            t_update = time.time() - t0 - t_rollout
+
+            gathered = all_gather_objects((steps, episodes), info)
+            c["frames"] += sum(s for s, _ in gathered) * tc.num_envs
+            for _, eps in gathered:
+                for e in eps:
+                    self.window.add(e)
+            c["update"] += 1
+            c["skipped_updates"] += int(stats["skipped"])
+            c["wall_time"] += time.time() - t0
+            fps = (c["frames"] - frames_start) / max(time.time() - t_start, 1e-9)
+            self.logger.progress(c["frames"], self.window.means(), fps)
+            if c["update"] % tc.log_interval == 0 or c["update"] == self.num_updates:
+                scalars = {f"episode/{k}": v for k, v in self.window.means().items()}
+                scalars.update({f"loss/{k}": v for k, v in stats.items() if k != "skipped"})
+                scalars.update({"perf/fps": fps, "perf/rollout_s": t_rollout, "perf/update_s": t_update,
+                                "train/lr": self.ppo.lr, "train/clip": self.ppo.clip,
+                                "train/skipped_updates": c["skipped_updates"], "episode/count": self.window.count})
+                self.logger.scalars(c["update"], c["frames"], scalars)
+            if c["update"] % tc.checkpoint_interval == 0 or c["update"] == self.num_updates:
+                c["env_epoch"] += 1
+                last_path = self.save()
+                if c["update"] < self.num_updates:
+                    self._start_episodes()
+        barrier(info)
+        return last_path
+
+    def close(self) -> None:
+        self.logger.close()
+        self.envs.close()
+        shutdown(self.info)
+
+
+def train(cfg: Config, resume: bool = False) -> Path | None:
+    """Run (or continue, with ``resume``) a training run; returns the last checkpoint's path on rank 0."""
+    trainer = Trainer(cfg, resume=resume)
+    try:
+        return trainer.train()
+    finally:
+        trainer.close()
