@@ -18,6 +18,8 @@ class EvalConfig:
     """Parallel environments (one process each)."""
     agent: Literal["policy", "random", "oracle"] = "policy"
     """policy: the checkpoint; random: uniform over the action set (lower bound); oracle: shortest-path follower (upper bound)."""
+    max_steps: int = 500
+    """Step limit in evaluation; replaces env.max_steps (the official eval uses 500, training 1000)."""
     deterministic: bool = True
     """Greedy (argmax) actions. The official code samples in evaluation; set false to sample, seeded by the top-level seed."""
     spl_interval: Literal["t", "bootstrap"] = "t"
@@ -40,5 +42,7 @@ class EvalConfig:
             raise ConfigError(f"'eval.num_envs' must be at least 1, got {self.num_envs}")
         if self.episodes is not None and self.episodes < 1:
             raise ConfigError(f"'eval.episodes' must be at least 1 (or null for all), got {self.episodes}")
+        if self.max_steps < 1:
+            raise ConfigError(f"'eval.max_steps' must be at least 1, got {self.max_steps}")
         if self.video_fps < 1:
             raise ConfigError(f"'eval.video_fps' must be at least 1, got {self.video_fps}")

@@ -98,7 +98,6 @@ class EpisodeVideo:
         self.max_steps = max_steps
         self.class_names = class_names
         self.graph_capacity = graph_capacity
-        self.frames: list[np.ndarray] = []
 
     def frame(self, step: int, rgb: np.ndarray, distance: float, action: int | None,
               detections: np.ndarray | None = None, num_detections: int = 0,
@@ -128,9 +127,7 @@ class EpisodeVideo:
             d.text((i * PANEL + PANEL / 2, HEADER + PANEL + 4), c, fill=(220, 220, 220), font=font(13), anchor="ma")
             if i:
                 d.line([(i * PANEL, HEADER), (i * PANEL, HEADER + PANEL)], fill=(20, 20, 20), width=2)
-        frame = np.asarray(img)
-        self.frames.append(frame)
-        return frame
+        return np.asarray(img)
 
     def _map(self, step: int) -> Image.Image:
         if self.path is None:
@@ -140,24 +137,41 @@ class EpisodeVideo:
         return render_path(self.path, PANEL, PANEL, upto=min(step + 1, len(self.path.path)))
 
 
-def write_video(frames: Sequence[np.ndarray], path: str | Path, fps: int = 6) -> Path:
-    """Write ``frames`` as MP4 (H.264 via imageio-ffmpeg) or GIF (by the suffix of ``path``)."""
-    import imageio.v2 as imageio
+class VideoWriter:
+    """Streams frames to an MP4 (H.264 via imageio-ffmpeg) or a looping GIF, chosen by the suffix,
+    so a 500-step episode never sits in memory as composed frames."""
 
-    path = Path(path)
-    if not frames:
+    def __init__(self, path: str | Path, fps: int = 6):
+        import imageio.v2 as imageio
+
+        self.path = Path(path)
+        if self.path.suffix not in (".mp4", ".gif"):
+            raise ValueError(f"video path must end in .mp4 or .gif, got {self.path}")
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        if self.path.suffix == ".gif":
+            self._w = imageio.get_writer(self.path, format="GIF", mode="I", duration=1000 / fps, loop=0)
+        else:
+            self._w = imageio.get_writer(self.path, format="FFMPEG", fps=fps, codec="libx264", quality=8,
+                                         pixelformat="yuv420p", macro_block_size=16)
+        self.count = 0
+
+    def append(self, frame: np.ndarray) -> None:
+        self._w.append_data(frame)
+        self.count += 1
+
+    def close(self) -> Path:
+        self._w.close()
+        return self.path
+
+
+def write_video(frames: Sequence[np.ndarray], path: str | Path, fps: int = 6) -> Path:
+    """Write a list of frames with :class:`VideoWriter`."""
+    if len(frames) == 0:
         raise ValueError(f"no frames to write to {path}")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    if path.suffix == ".gif":
-        imageio.mimsave(path, list(frames), format="GIF", duration=1000 / fps, loop=0)
-    elif path.suffix == ".mp4":
-        with imageio.get_writer(path, format="FFMPEG", fps=fps, codec="libx264", quality=8,
-                                pixelformat="yuv420p", macro_block_size=16) as w:
-            for f in frames:
-                w.append_data(f)
-    else:
-        raise ValueError(f"video path must end in .mp4 or .gif, got {path}")
-    return path
+    w = VideoWriter(path, fps)
+    for f in frames:
+        w.append(f)
+    return w.close()
 
 
 def read_video(path: str | Path) -> np.ndarray:
