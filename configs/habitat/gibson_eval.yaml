@@ -1,0 +1,8 @@
+# Gibson ImageNav evaluation: the Mezghani test split (14 unseen scenes, stored as val/), 500 steps
+# per episode, every episode once. Same agent and simulator settings as gibson.yaml.
+base: gibson.yaml
+env:
+  split: test
+  max_steps: 500
+eval:
+  split: test
