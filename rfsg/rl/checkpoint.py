@@ -151,7 +151,8 @@ def load_policy(path: str | Path, device) -> tuple[nn.Module, "object"]:
 
     ckpt = load_checkpoint(path)
     cfg = config_from_dict(ckpt["config"])
-    policy = build_policy(cfg)
+    # The checkpoint holds the frozen node encoder's weights, so its file is not needed.
+    policy = build_policy(cfg, device="cpu", load_node_encoder=False)
     load_model_state(policy, ckpt["model"], source=str(path))
     return policy.to(device).eval(), cfg
 
