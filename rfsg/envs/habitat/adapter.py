@@ -12,6 +12,8 @@ from typing import Mapping
 
 import numpy as np
 
+from rfsg.envs import task
+
 # COCO-80 indices (the YOLO vocabulary), so semantic-sensor detections and YOLO detections share class ids.
 COCO_CLASSES = {
     "person": 0, "bicycle": 1, "bench": 13, "backpack": 24, "umbrella": 25, "handbag": 26, "suitcase": 28,
@@ -111,11 +113,6 @@ def angle_between_quaternions(q1, q2) -> float:
     return 2.0 * math.atan2(float(np.linalg.norm(v)), abs(w))
 
 
-def distance_to_view(distance: float, angle: float, success_distance: float) -> float:
-    """DtV_t = d_t + (theta_t if d_t <= success distance else pi) (FGPrompt/ZER; reference §4.2)."""
-    return distance + (angle if distance <= success_distance else math.pi)
-
-
 def path_step(prev_position, position) -> float:
     """Euclidean displacement of one step; summed, the path length that habitat's SPL divides by."""
     return float(np.linalg.norm(np.asarray(position, np.float64) - np.asarray(prev_position, np.float64)))
@@ -156,28 +153,22 @@ def final_info(metrics: Mapping, *, episode_id: str, scene_id: str, difficulty: 
     }
 
 
-def view_match(success: bool, angle: float, weight: float, max_angle_deg: float) -> float:
-    """VM = Success * [(1 - w) + w * 1(theta <= max angle)] (FGPrompt's ViewMatch; reference §4.2)."""
-    if not success:
-        return 0.0
-    return (1.0 - weight) + weight * float(math.degrees(angle) <= max_angle_deg)
+def step_reward(env_cfg, *, prev_potential: float, potential: float, distance: float, success: bool,
+                angle: float) -> float:
+    """The embedded benchmark's reward rules (``rfsg.envs.task``) on habitat's measures.
 
-
-def step_reward(env_cfg, *, prev_potential: float, potential: float, success: bool, angle: float) -> float:
-    """r_t = slack + (Phi_{t-1} - Phi_t) + bonus, with the env.* reward settings.
-
-    ``habitat``: Phi = geodesic distance (habitat's DistanceToGoalReward), bonus = success_reward * success.
-    ``distance_to_view``: Phi = DtV, bonus = success_reward * VM; ``env.official_view_match_bug`` drops
-    the bonus, as the official code does by reading a success radius of 0 m.
+    ``habitat``: potential = geodesic distance; ``distance_to_view``: potential = DtV and the success
+    bonus is scaled by ViewMatch, which ``env.official_view_match_bug`` zeroes like the official code.
     """
+    slack, bonus = float(env_cfg.slack_reward), float(env_cfg.success_reward)
     if env_cfg.reward == "habitat":
-        bonus = float(env_cfg.success_reward) * float(success)
-    elif env_cfg.reward == "distance_to_view":
-        vm = view_match(success, angle, float(env_cfg.view_match_weight), float(env_cfg.view_match_angle))
-        bonus = 0.0 if getattr(env_cfg, "official_view_match_bug", False) else float(env_cfg.success_reward) * vm
-    else:
-        raise ValueError(f"unknown reward {env_cfg.reward!r}")
-    return float(env_cfg.slack_reward) + (prev_potential - potential) + bonus
+        return task.habitat_reward(prev_potential, potential, success, slack, bonus)
+    if env_cfg.reward == "distance_to_view":
+        radius = 0.0 if getattr(env_cfg, "official_view_match_bug", False) else float(env_cfg.success_distance)
+        match = task.view_match(success, distance, angle, radius, float(env_cfg.view_match_weight),
+                                math.radians(float(env_cfg.view_match_angle)))
+        return task.distance_to_view_reward(prev_potential, potential, match, slack, bonus)
+    raise ValueError(f"unknown reward {env_cfg.reward!r}")
 
 
 def unpack_step(result: tuple) -> tuple:

@@ -19,7 +19,6 @@ from rfsg.envs.habitat.adapter import (
     angle_between_quaternions,
     coco_class_of,
     difficulty_of,
-    distance_to_view,
     final_info,
     goal_yaw,
     path_step,
@@ -30,8 +29,8 @@ from rfsg.envs.habitat.adapter import (
     yaw_quaternion,
 )
 from rfsg.envs.habitat.settings import habitat_section, habitat_settings
+from rfsg.envs.task import STOP, distance_to_view
 
-STOP = 0
 INSTALL_HINT = (
     "env.backend=habitat needs habitat-sim and habitat-lab>=0.3: `conda install habitat-sim headless "
     "-c conda-forge -c aihabitat` then `pip install 'rfsg[habitat]'` (docs/habitat.md)")
@@ -194,7 +193,7 @@ class HabitatImageNavEnv(gym.Env):
         angle = self._goal_angle()
         potential = self._potential(metrics, angle)
         reward = step_reward(self.cfg, prev_potential=self._prev_potential, potential=potential,
-                             success=success, angle=angle)
+                             distance=float(metrics["distance_to_goal"]), success=success, angle=angle)
         self._prev_potential = potential
         terminated = action == STOP
         truncated = bool(done and not terminated)

@@ -11,7 +11,6 @@ from rfsg.envs.habitat.adapter import (
     angle_between_quaternions,
     coco_class_of,
     difficulty_of,
-    distance_to_view,
     final_info,
     goal_yaw,
     pad_detections,
@@ -92,7 +91,7 @@ def test_goal_yaw_rules():
         goal_yaw("1", "crc")
 
 
-def test_quaternion_angle_and_distance_to_view():
+def test_quaternion_angle():
     q0 = yaw_quaternion(0.0)
     assert q0 == [0.0, 0.0, 0.0, 1.0]
     for yaw in (0.3, 1.0, 2.5, 3.0):
@@ -102,24 +101,21 @@ def test_quaternion_angle_and_distance_to_view():
     assert angle_between_quaternions(yaw_quaternion(1.0), [-v for v in yaw_quaternion(1.0)]) == pytest.approx(0.0, abs=1e-7)
     # beyond pi the short way round is taken
     assert angle_between_quaternions(q0, yaw_quaternion(2 * math.pi - 0.5)) == pytest.approx(0.5)
-    assert distance_to_view(0.8, 0.5, 1.0) == pytest.approx(1.3)
-    assert distance_to_view(1.0, 0.5, 1.0) == pytest.approx(1.5)
-    assert distance_to_view(1.2, 0.5, 1.0) == pytest.approx(1.2 + math.pi)
 
 
 def test_reward_path_and_info():
     cfg = EnvConfig(reward="habitat")
-    assert step_reward(cfg, prev_potential=3.0, potential=2.75, success=False, angle=0.0) == pytest.approx(0.24)
-    assert step_reward(cfg, prev_potential=3.0, potential=2.75, success=True, angle=3.0) == pytest.approx(2.74)
+    assert step_reward(cfg, prev_potential=3.0, potential=2.75, distance=2.75, success=False, angle=0.0) == pytest.approx(0.24)
+    assert step_reward(cfg, prev_potential=3.0, potential=2.75, distance=0.5, success=True, angle=3.0) == pytest.approx(2.74)
     cfg = EnvConfig(reward="distance_to_view")  # w = 0.5, 25 degrees
     far, near = 1.2 + math.pi, 0.9 + 0.2
-    assert step_reward(cfg, prev_potential=far, potential=near, success=True, angle=0.2) == pytest.approx(
+    assert step_reward(cfg, prev_potential=far, potential=near, distance=0.9, success=True, angle=0.2) == pytest.approx(
         -0.01 + far - near + 2.5)
-    assert step_reward(cfg, prev_potential=far, potential=near, success=True, angle=math.radians(40)) == pytest.approx(
+    assert step_reward(cfg, prev_potential=far, potential=near, distance=0.9, success=True, angle=math.radians(40)) == pytest.approx(
         -0.01 + far - near + 2.5 * 0.5)
-    assert step_reward(cfg, prev_potential=far, potential=near, success=False, angle=0.2) == pytest.approx(-0.01 + far - near)
+    assert step_reward(cfg, prev_potential=far, potential=near, distance=0.9, success=False, angle=0.2) == pytest.approx(-0.01 + far - near)
     cfg.official_view_match_bug = True
-    assert step_reward(cfg, prev_potential=far, potential=near, success=True, angle=0.2) == pytest.approx(-0.01 + far - near)
+    assert step_reward(cfg, prev_potential=far, potential=near, distance=0.9, success=True, angle=0.2) == pytest.approx(-0.01 + far - near)
     assert path_step([0, 0, 0], [0.3, 0.0, 0.4]) == pytest.approx(0.5)
     metrics = {"distance_to_goal": 0.7, "success": 1.0, "spl": 0.8, "soft_spl": 0.75,
                "collisions": {"count": 3, "is_collision": False}, "distance_to_goal_reward": 0.1}
