@@ -36,7 +36,7 @@ class MaskedGRU(nn.Module):
         """A rollout: ``x`` (T, N, I), ``hidden`` (N, L, H) = the state before step 0, ``masks`` (T, N, 1)
         -> (outputs (T, N, H), final hidden (N, L, H))."""
         T = x.shape[0]
-        starts = (masks[1:] < 0.5).view(T - 1, -1).any(1).nonzero().view(-1).add(1).tolist()
+        starts = (masks[1:] < 0.5).flatten(1).any(1).nonzero().view(-1).add(1).tolist()
         bounds = [0, *starts, T]
         h = hidden.transpose(0, 1)
         outs = []

@@ -1,0 +1,4 @@
+# Tab. V (tab:EXP1_2, SCA), SAM (CBAM spatial attention) on the goal feature before FiLM's W1.
+base: ../film.yaml
+model:
+  fusion: sam
