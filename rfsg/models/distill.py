@@ -57,4 +57,7 @@ class SelfDistillation(nn.Module):
 
     def forward(self, *streams: list[torch.Tensor]) -> torch.Tensor:
         """``streams``: each a list of the 4 stage outputs of one stream (pre-fusion for the observation)."""
-        return sum(self.pair(feats[a], feats[b]) for feats in streams for a, b in PAIRS)
+        # float32 even under bf16 autocast: SimAM weights lie in [0.62, 1), where bf16 keeps ~2 digits
+        # and 1 - cos would be mostly rounding noise.
+        with torch.autocast(streams[0][0].device.type, enabled=False):
+            return sum(self.pair(feats[a].float(), feats[b].float()) for feats in streams for a, b in PAIRS)

@@ -245,15 +245,19 @@ class SceneGraph(nn.Module):
         nodes = torch.zeros(goal.shape[0], self.node_dim, device=goal.device)
         idx = start.nonzero().squeeze(1)
         if idx.numel():
-            nodes[idx, :IMAGE_FEATURE_DIM] = self.node_encoder(goal[idx])
+            nodes[idx, :IMAGE_FEATURE_DIM] = self.node_encoder(goal[idx]).float()
         return nodes
 
     def step(self, obs: dict[str, torch.Tensor], mem: dict[str, torch.Tensor], masks: torch.Tensor):
         start = masks.view(-1) < 0.5
-        mem = self.memory.reset(mem, masks)
-        mem = self.memory.insert(mem, self._goal_nodes(obs["imagegoal"], start), start)
-        obs_node = torch.cat([self.node_encoder(obs["rgb"]),
-                              self.instance(obs["detections"], obs["num_detections"])], dim=-1)
-        mem = self.memory.insert(mem, obs_node, torch.ones_like(start))
-        h_graph = self.gcn(mem["graph_nodes"], mem["graph_adj"], mem["graph_valid"])
+        goal_nodes = self._goal_nodes(obs["imagegoal"], start)
+        image = self.node_encoder(obs["rgb"]).float()
+        # The memory and its argmax decisions stay float32 under autocast, so a bf16 update sees the
+        # same graph a float32 rollout built.
+        with torch.autocast(image.device.type, enabled=False):
+            obs_node = torch.cat([image, self.instance(obs["detections"], obs["num_detections"])], dim=-1)
+            mem = self.memory.reset(mem, masks)
+            mem = self.memory.insert(mem, goal_nodes, start)
+            mem = self.memory.insert(mem, obs_node, torch.ones_like(start))
+            h_graph = self.gcn(mem["graph_nodes"], mem["graph_adj"], mem["graph_valid"])
         return h_graph, {k: v.detach() for k, v in mem.items()}

@@ -174,3 +174,18 @@ def test_model_info_prints_parameter_count(capsys):
 
     assert main(["model-info", "--config", str(ROOT / "configs/film.yaml"), "env.num_actions=4"]) == 0
     assert "trainable parameters: 2979877" in capsys.readouterr().out
+
+
+def test_bf16_autocast_keeps_graph_memory_and_distillation_in_float32():
+    policy = build_policy(make_cfg("rfsg", 64), device="cpu").train()
+    T, N = 2, 2
+    obs = random_obs((T, N), 64, torch.Generator().manual_seed(8))
+    states = {k: v.expand(T, *v.shape).clone() for k, v in policy.initial_state(N, "cpu").items()}
+    masks, prev = torch.zeros(T, N, 1), torch.zeros(T, N, 1, dtype=torch.long)
+    with torch.autocast("cpu", dtype=torch.bfloat16):
+        values, _, _, aux = policy.evaluate_actions(obs, states, prev, masks, prev)
+        *_, new_state = policy.act({k: v[0] for k, v in obs.items()}, {k: v[0] for k, v in states.items()},
+                                   prev[0], masks[0])
+    assert aux["distill"].dtype == torch.float32
+    assert all(v.dtype == torch.float32 for k, v in new_state.items() if k.startswith("graph"))
+    (values.float().sum() + aux["distill"]).backward()
