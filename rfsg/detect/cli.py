@@ -1,9 +1,66 @@
-"""Command-line subcommands of this subpackage. Keep imports of heavy modules inside the handlers."""
+"""``rfsg detector train`` and ``rfsg encoder export``. Heavy imports stay inside the handlers."""
+
+from __future__ import annotations
+
+import json
 
 
 def register(sub) -> None:
-    """Add this subpackage's subcommands to the top-level ``rfsg`` parser."""
+    det = sub.add_parser("detector", help="object detectors for the scene graph: train a YOLO on the benchmark")
+    det_sub = det.add_subparsers(dest="detector_command", metavar="ACTION")
+    det.set_defaults(func=lambda args: det.print_help() or 2)
+    train = det_sub.add_parser(
+        "train",
+        help="render a YOLO dataset from the benchmark's ground-truth boxes, train a YOLO from scratch, report test mAP50",
+        description="Needs the yolo extra (pip install 'rfsg[yolo]', or `make install-yolo` for .venv-yolo). "
+        "Settings are detector.train.* (and env.resolution); the weights land in detector.train.out_dir/best.pt "
+        "and the metrics in report.json beside them.",
+    )
+    train.add_argument("--config", default=None, help="config YAML (default: built-in defaults)")
+    train.add_argument("--dataset", default=None, help="an existing data.yaml to train on instead of rendering one")
+    train.add_argument("overrides", nargs="*", help="section.key=value, e.g. detector.train.epochs=5")
+    train.set_defaults(func=_detector_train)
+
+    enc = sub.add_parser("encoder", help="the frozen node encoder of the scene graph")
+    enc_sub = enc.add_subparsers(dest="encoder_command", metavar="ACTION")
+    enc.set_defaults(func=lambda args: enc.print_help() or 2)
+    export = enc_sub.add_parser(
+        "export",
+        help="write a trained policy's goal-stream ResNet9 as a node-encoder file (docs/architecture.md)",
+        description="The official code loads a faster_resnet9.pth it never ships; this is how to make one: "
+        "the goal stream of a trained policy, with its normaliser statistics. Use the file as "
+        "model.node_encoder=PATH.",
+    )
+    export.add_argument("--from-checkpoint", required=True, dest="checkpoint", help="a policy checkpoint (.pt)")
+    export.add_argument("--out", required=True, help="where to write the node-encoder file")
+    export.set_defaults(func=_encoder_export)
 
 
 def register_bench(bench_sub) -> None:
-    """Add this subpackage's ``rfsg bench <name>`` benchmarks."""
+    """No detector benchmark: the per-component runtime table times the YOLO (``rfsg bench model``)."""
+
+
+def _detector_train(args) -> int:
+    from rfsg.config import load_config, resolve_device
+    from rfsg.detect.train import run
+
+    cfg = load_config(args.config, args.overrides)
+    report = run(cfg.env, cfg.detector.train, device=resolve_device(cfg.device), seed=cfg.seed, dataset=args.dataset)
+    print(json.dumps(report, indent=2))
+    return 0
+
+
+def _encoder_export(args) -> int:
+    from pathlib import Path
+
+    from rfsg.models.scene_graph import export_node_encoder
+    from rfsg.rl.checkpoint import load_policy
+
+    if not Path(args.checkpoint).is_file():
+        from rfsg.config import ConfigError
+
+        raise ConfigError(f"checkpoint not found: {args.checkpoint} (train one with `rfsg train`)")
+    policy, _ = load_policy(args.checkpoint, device="cpu")
+    export_node_encoder(policy, args.out, source=str(Path(args.checkpoint).resolve()))
+    print(f"wrote the node encoder of {args.checkpoint} to {args.out}; use it as model.node_encoder={args.out}")
+    return 0
