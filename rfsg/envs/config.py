@@ -11,7 +11,7 @@ class EnvConfig:
     backend: Literal["miniworld", "habitat"] = "miniworld"
     """Simulator: the embedded MiniWorld apartments, or habitat-lab (Gibson/HM3D, see docs/habitat.md)."""
     split: str = "train"
-    """Scene split: train, val, test or test_unseen."""
+    """Scene split: train, val, test or test_unseen (held-out textures, larger layouts)."""
     resolution: int = 128
     """Square RGB and goal image size in pixels (64 for fast runs)."""
     hfov: float = 90.0
@@ -23,12 +23,72 @@ class EnvConfig:
     turn_angle: float = 30.0
     """Degrees per TURN_LEFT/TURN_RIGHT."""
     success_distance: float = 1.0
-    """STOP within this geodesic distance (m) of the goal is a success."""
+    """STOP at a geodesic distance below this (m) from the goal is a success."""
     max_steps: int = 500
     """Episode step limit (the paper trains with 1000 and evaluates with 500)."""
     reward: Literal["habitat", "distance_to_view"] = "distance_to_view"
     """habitat: slack + decrease in geodesic distance + success bonus; distance_to_view: FGPrompt/ZER."""
     slack_reward: float = -0.01
+    """Reward added every step (negative: a time penalty)."""
     success_reward: float = 2.5
+    """Bonus paid on a successful STOP (times the view-match score for distance_to_view)."""
+    view_match_weight: float = 0.5
+    """distance_to_view: share of the success bonus paid only when the heading is within view_match_angle of the goal's."""
+    view_match_angle: float = 25.0
+    """distance_to_view: heading tolerance in degrees for the view-match part of the bonus."""
+    official_view_match_bug: bool = False
+    """Reproduce the official ViewMatch bug (success radius read as 0 m), so the success bonus is never paid."""
     max_detections: int = 16
     """K: the detections observation is a K x 6 array (x1, y1, x2, y2, confidence, class id)."""
+    detections: bool = True
+    """Render ground-truth detections each step; false leaves the detections observation all zeros (saves ~0.3 ms/step)."""
+    detection_resolution: int = 32
+    """Side in pixels of the instance-id buffer the boxes come from (cheap; boxes are refined by the projected 3D box)."""
+    det_min_pixels: int = 1
+    """Objects covering fewer id-buffer pixels than this are not detected."""
+    det_box_jitter: float = 0.0
+    """Noise: std of each box edge as a fraction of the box width/height."""
+    det_miss_rate: float = 0.0
+    """Noise: probability that a visible object is not reported."""
+    det_false_positives: float = 0.0
+    """Noise: mean number (Poisson) of spurious boxes per frame, with random class, place and size."""
+    det_confidence_noise: float = 0.0
+    """Noise: confidence of true boxes is 1 - |N(0, this)| (clipped to [0.01, 1]); false positives draw U(0.25, 1)."""
+    min_rooms: int = 2
+    """Use only scenes with at least this many rooms (2-8; test_unseen has 6-8)."""
+    max_rooms: int = 8
+    """Use only scenes with at most this many rooms (2 with near goals makes a tiny learning task)."""
+    min_goal_distance: float = 1.5
+    """Sampled episodes: smallest start-to-goal geodesic distance (m)."""
+    max_goal_distance: float = 10.0
+    """Sampled episodes: largest start-to-goal geodesic distance (m); lower it for a curriculum."""
+    num_scenes: int = 0
+    """Draw sampled episodes from the first N scenes of the split (0: all; train 5000, val/test/test_unseen 100)."""
+    scene_repeat: int = 8
+    """Sampled episodes per scene before switching scene (a new scene costs ~70 ms to build)."""
+    agent_radius: float = 0.2
+    """Collision radius of the agent (m)."""
+    camera_height: float = 1.25
+    """Camera height above the floor (m), as Habitat's RGB sensor."""
+    goal_view_min_depth: float = 1.5
+    """A goal heading is kept only if the median free distance across its view is at least this (m): no wall-facing goals."""
+    geodesic_cell_size: float = 0.1
+    """Cell size (m) of the occupancy grid for geodesic distances."""
+
+    def validate(self) -> None:
+        from rfsg.config import ConfigError
+        from rfsg.envs.scenes import SPLITS
+
+        if self.split not in SPLITS:
+            raise ConfigError(f"unknown split 'env.split={self.split}'. Valid splits: {', '.join(SPLITS)}")
+        if self.resolution < 16:
+            raise ConfigError(f"env.resolution must be >= 16, got {self.resolution}")
+        if not 2 <= self.min_rooms <= self.max_rooms <= 8:
+            raise ConfigError(f"need 2 <= env.min_rooms <= env.max_rooms <= 8, got {self.min_rooms}, {self.max_rooms}")
+        if not 0 < self.min_goal_distance <= self.max_goal_distance:
+            raise ConfigError(
+                f"need 0 < env.min_goal_distance <= env.max_goal_distance, got {self.min_goal_distance}, {self.max_goal_distance}")
+        if self.max_steps < 1 or self.scene_repeat < 1 or self.max_detections < 1:
+            raise ConfigError("env.max_steps, env.scene_repeat and env.max_detections must be >= 1")
+        if not 0.0 <= self.det_miss_rate <= 1.0:
+            raise ConfigError(f"env.det_miss_rate must be in [0, 1], got {self.det_miss_rate}")

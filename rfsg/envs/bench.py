@@ -1,0 +1,84 @@
+"""Environment throughput: steps per second of ImageNav, one process and vectorised, at 64 and 128 px.
+
+Every step renders the RGB frame and the detection id pass and looks up the geodesic distance;
+episode resets (new scenes every ``scene_repeat`` episodes) are included as they occur.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+from rfsg.envs.config import EnvConfig
+
+# FORWARD, LEFT, RIGHT with a bias to move, as an exploring agent would; no STOP so episodes run long.
+_ACTIONS = np.array([1, 1, 1, 2, 3])
+
+
+def bench_single(resolution: int, steps: int, seed: int = 0) -> dict:
+    from rfsg.envs.imagenav import ImageNavEnv
+
+    env = ImageNavEnv(config=EnvConfig(resolution=resolution), seed=seed)
+    env.reset()
+    actions = np.random.default_rng(seed).choice(_ACTIONS, size=steps + 50)
+    for a in actions[:50]:  # warm up caches
+        env.step(a)
+    resets = 0
+    t0 = time.perf_counter()
+    for a in actions[50:]:
+        _, _, term, trunc, _ = env.step(a)
+        if term or trunc:
+            env.reset()
+            resets += 1
+    dt = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    for _ in range(20):
+        env.reset()
+    reset_ms = (time.perf_counter() - t1) / 20 * 1e3
+    env.close()
+    return {"mode": "single", "resolution": resolution, "num_envs": 1, "steps": steps,
+            "steps_per_s": round(steps / dt, 1), "ms_per_step": round(dt / steps * 1e3, 3),
+            "reset_ms": round(reset_ms, 1), "resets": resets}
+
+
+def bench_vector(resolution: int, num_envs: int, steps: int, seed: int = 0) -> dict:
+    from rfsg.envs.vector import make_vector_env
+
+    envs = make_vector_env(EnvConfig(resolution=resolution), num_envs, seed)
+    envs.reset()
+    rng = np.random.default_rng(seed)
+    for _ in range(20):
+        envs.step(rng.choice(_ACTIONS, size=num_envs))
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        envs.step(rng.choice(_ACTIONS, size=num_envs))
+    dt = time.perf_counter() - t0
+    envs.close()
+    return {"mode": "vector", "resolution": resolution, "num_envs": num_envs, "steps": steps * num_envs,
+            "steps_per_s": round(steps * num_envs / dt, 1), "ms_per_step": round(dt / (steps * num_envs) * 1e3, 3)}
+
+
+def run(resolutions=(64, 128), num_envs=(1, 2, 4), steps: int = 1000, json_path: str | None = None) -> list[dict]:
+    records = []
+    for res in resolutions:
+        rec = bench_single(res, steps)
+        print(f"single  {res:4d}px  1 env : {rec['steps_per_s']:7.1f} steps/s  ({rec['ms_per_step']:.2f} ms/step, reset {rec['reset_ms']} ms)", flush=True)
+        records.append(rec)
+        for n in num_envs:
+            if n < 2:
+                continue
+            rec = bench_vector(res, n, max(steps // n, 50))
+            print(f"vector  {res:4d}px  {n} envs: {rec['steps_per_s']:7.1f} steps/s", flush=True)
+            records.append(rec)
+    if json_path:
+        meta = {"machine": platform.machine(), "processor": platform.processor(), "python": platform.python_version()}
+        for r in records:
+            r.update(meta)
+        Path(json_path).parent.mkdir(parents=True, exist_ok=True)
+        Path(json_path).write_text(json.dumps(records, indent=1))
+        print(f"wrote {json_path}")
+    return records

@@ -1,0 +1,217 @@
+"""ImageNav episodes: the dataclass, Habitat-style JSON.gz files, and deterministic generation.
+
+Poses follow Habitat: ``start_position``/``goals[i].position`` are ``[x, y, z]`` with y up (the floor
+is y = 0), rotations are ``[x, y, z, w]`` quaternions about y, and yaw 0 looks down -z. MiniWorld's
+heading ``dir`` (0 looks down +x) is ``yaw + pi/2``.
+
+Difficulty bins by start-to-goal geodesic distance (the bins of Mezghani et al.'s Gibson ImageNav
+episodes): easy [1.5, 3) m, medium [3, 5) m, hard [5, 10] m.
+"""
+
+from __future__ import annotations
+
+import gzip
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from rfsg.envs.geodesic import DistanceField, FreeSpace
+from rfsg.envs.scenes import SPLIT_SIZE, SPLITS, Scene, check_split, make_scene, num_rooms
+
+DIFFICULTIES = {"easy": (1.5, 3.0), "medium": (3.0, 5.0), "hard": (5.0, 10.0)}
+EPISODE_KEYS = ("episode_id", "scene_id", "start_position", "start_rotation", "goals", "info")
+
+
+def yaw_quaternion(direction: float) -> list[float]:
+    """MiniWorld heading -> Habitat rotation quaternion [x, y, z, w]."""
+    yaw = direction - math.pi / 2
+    return [0.0, math.sin(yaw / 2), 0.0, math.cos(yaw / 2)]
+
+
+def quaternion_heading(q) -> float:
+    """Habitat rotation quaternion [x, y, z, w] about y -> MiniWorld heading in (-pi, pi]."""
+    yaw = 2 * math.atan2(q[1], q[3])
+    return (yaw + math.pi / 2 + math.pi) % (2 * math.pi) - math.pi
+
+
+def difficulty_of(distance: float) -> str:
+    for name, (lo, hi) in DIFFICULTIES.items():
+        if lo <= distance < hi or (name == "hard" and distance == hi):
+            return name
+    return "none"
+
+
+@dataclass
+class Episode:
+    episode_id: str
+    scene_id: str
+    start_position: list[float]
+    start_rotation: list[float]
+    goals: list[dict] = field(default_factory=list)
+    """``[{"position": [x, y, z], "rotation": [x, y, z, w]}]``; the first goal is the one imaged."""
+    info: dict = field(default_factory=dict)
+    """``{"geodesic_distance": float, "difficulty": "easy" | "medium" | "hard" | "none"}``."""
+
+    @property
+    def start_xz(self) -> tuple[float, float]:
+        return float(self.start_position[0]), float(self.start_position[2])
+
+    @property
+    def start_dir(self) -> float:
+        return quaternion_heading(self.start_rotation)
+
+    @property
+    def goal_xz(self) -> tuple[float, float]:
+        p = self.goals[0]["position"]
+        return float(p[0]), float(p[2])
+
+    @property
+    def goal_dir(self) -> float:
+        return quaternion_heading(self.goals[0]["rotation"])
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Episode:
+        missing = [k for k in EPISODE_KEYS if k not in d]
+        if missing:
+            raise ValueError(f"episode {d.get('episode_id', '?')} lacks keys {missing}; an episode needs {list(EPISODE_KEYS)}")
+        if not d["goals"] or "position" not in d["goals"][0] or "rotation" not in d["goals"][0]:
+            raise ValueError(f"episode {d['episode_id']}: goals must be a non-empty list of {{position, rotation}}")
+        return cls(**{k: d[k] for k in EPISODE_KEYS})
+
+
+def save_episodes(episodes: list[Episode], path: str | Path) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    data = json.dumps({"episodes": [asdict(e) for e in episodes]}, separators=(",", ":"))
+    # mtime=0 keeps the file byte-identical across regenerations.
+    with open(path, "wb") as f, gzip.GzipFile(fileobj=f, mode="wb", mtime=0) as gz:
+        gz.write(data.encode())
+
+
+def load_episodes(path: str | Path) -> list[Episode]:
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"episode file not found: {path} (shipped sets: {', '.join(shipped_episode_sets())})")
+    with gzip.open(path, "rt") as f:
+        data = json.load(f)
+    return [Episode.from_dict(d) for d in data["episodes"]]
+
+
+EPISODE_DIR = Path(__file__).resolve().parent.parent / "data" / "episodes"
+
+
+def shipped_episode_sets() -> list[str]:
+    """Names like ``test_easy`` of the episode files shipped in rfsg/data/episodes."""
+    return sorted(p.name[: -len(".json.gz")] for p in EPISODE_DIR.glob("*.json.gz"))
+
+
+def episode_set_path(name: str) -> Path:
+    """Path of a shipped set (``"test_hard"``), or ``name`` itself if it is a file."""
+    if Path(name).is_file():
+        return Path(name)
+    path = EPISODE_DIR / f"{name}.json.gz"
+    if not path.is_file():
+        raise FileNotFoundError(f"no episode set '{name}'. Shipped sets: {', '.join(shipped_episode_sets())}")
+    return path
+
+
+def view_depths(scene: Scene, x: float, z: float, direction: float, hfov_deg: float, n_rays: int = 9) -> np.ndarray:
+    """Free distance (m) along ``n_rays`` floor-plane rays across the field of view, to walls and objects."""
+    half = math.radians(hfov_deg) / 2
+    angles = direction + np.linspace(-half, half, n_rays)
+    d = np.stack([np.cos(angles), -np.sin(angles)], -1)  # MiniWorld dir_vec in (x, z)
+    o = np.array([x, z])
+    depth = np.full(n_rays, 50.0)
+    segs = scene.wall_segments()
+    if len(segs):
+        a, e = segs[:, 0], segs[:, 1] - segs[:, 0]
+        denom = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]
+        w = a[None] - o
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (w[..., 0] * e[None, :, 1] - w[..., 1] * e[None, :, 0]) / denom
+            u = (w[..., 0] * d[:, None, 1] - w[..., 1] * d[:, None, 0]) / denom
+        hit = (np.abs(denom) > 1e-12) & (t > 0) & (u >= 0) & (u <= 1)
+        depth = np.minimum(depth, np.where(hit, t, np.inf).min(axis=1))
+    for cx, cz, r in scene.object_circles():
+        oc = o - (cx, cz)
+        b = d @ oc
+        disc = b * b - (oc @ oc - r * r)
+        t = -b - np.sqrt(np.maximum(disc, 0))
+        depth = np.where((disc > 0) & (t > 0), np.minimum(depth, t), depth)
+    return depth
+
+
+def sample_episode(scene: Scene, space: FreeSpace, rng: np.random.Generator, episode_id: str, *,
+                   min_distance: float, max_distance: float, hfov: float, min_view_depth: float,
+                   tries: int = 30) -> tuple[Episode, DistanceField] | None:
+    """Draw a goal pose that looks into the room and a start reachable from it within the distance range."""
+    free = space.centres[space.free]
+    for _ in range(tries):
+        gx, gz = free[int(rng.integers(len(free)))]
+        base = rng.uniform(-math.pi, math.pi)
+        headings = [base + k * math.pi / 6 for k in range(12)]
+        ok = [h for h in headings if np.median(view_depths(scene, gx, gz, h, hfov)) >= min_view_depth]
+        if not ok:
+            continue
+        goal_dir = ok[int(rng.integers(len(ok)))]
+        field_ = space.distance_field(gx, gz)
+        starts = field_.cells_within(min_distance, max_distance)
+        if len(starts) == 0:
+            continue
+        sx, sz = starts[int(rng.integers(len(starts)))]
+        start_dir = float(rng.uniform(-math.pi, math.pi))
+        geo = field_.lookup(sx, sz)
+        ep = Episode(
+            episode_id=episode_id,
+            scene_id=scene.scene_id,
+            start_position=[round(float(sx), 4), 0.0, round(float(sz), 4)],
+            start_rotation=yaw_quaternion(start_dir),
+            goals=[{"position": [round(float(gx), 4), 0.0, round(float(gz), 4)], "rotation": yaw_quaternion(goal_dir)}],
+            info={"geodesic_distance": round(geo, 4), "difficulty": difficulty_of(geo)},
+        )
+        return ep, field_
+    return None
+
+
+def scene_indices(split: str, num_scenes: int, min_rooms: int, max_rooms: int) -> list[int]:
+    """The scenes of ``split`` a sampler may use: the first ``num_scenes`` (0: all) with an allowed room count."""
+    check_split(split)
+    n = SPLIT_SIZE[split] if num_scenes <= 0 else num_scenes
+    out = [i for i in range(n) if min_rooms <= num_rooms(split, i) <= max_rooms]
+    if not out:
+        from rfsg.config import ConfigError
+
+        raise ConfigError(f"no scene of split '{split}' among the first {n} has {min_rooms}-{max_rooms} rooms")
+    return out
+
+
+def generate_episodes(split: str, seed: int, count: int, difficulty: str | None = None, *, agent_radius: float = 0.2,
+                      hfov: float = 90.0, min_view_depth: float = 1.5, cell_size: float = 0.1,
+                      min_rooms: int = 2, max_rooms: int = 8) -> list[Episode]:
+    """``count`` episodes of ``split`` (one difficulty bin, or 1.5-10 m), a pure function of the arguments.
+
+    Episodes are ordered by scene so that playing them in order rebuilds each scene once."""
+    check_split(split)
+    if difficulty is not None and difficulty not in DIFFICULTIES:
+        raise ValueError(f"unknown difficulty '{difficulty}'. Valid: {', '.join(DIFFICULTIES)}")
+    lo, hi = DIFFICULTIES[difficulty] if difficulty else (DIFFICULTIES["easy"][0], DIFFICULTIES["hard"][1])
+    rng = np.random.default_rng([seed, SPLITS.index(split), list(DIFFICULTIES).index(difficulty) if difficulty else 9])
+    pool = scene_indices(split, 0, min_rooms, max_rooms)
+    picks = sorted(int(pool[i]) for i in rng.integers(len(pool), size=count))
+    episodes: list[Episode] = []
+    cache: tuple[int, Scene, FreeSpace] | None = None
+    for k, index in enumerate(picks):
+        while True:
+            if cache is None or cache[0] != index:
+                scene = make_scene(split, index)
+                cache = (index, scene, FreeSpace(scene, agent_radius, cell_size))
+            got = sample_episode(cache[1], cache[2], rng, f"{split}_{difficulty or 'all'}_{k:04d}",
+                                 min_distance=lo, max_distance=hi, hfov=hfov, min_view_depth=min_view_depth)
+            if got is not None:
+                episodes.append(got[0])
+                break
+            index = int(pool[int(rng.integers(len(pool)))])  # this scene has no such pair; try another
+    return episodes

@@ -1,0 +1,332 @@
+"""``rfsg/ImageNav-v0``: Habitat-style image-goal navigation in procedural MiniWorld apartments.
+
+Observations: ``rgb`` and ``imagegoal`` (uint8 H x W x 3), ``detections`` (float32 K x 6) and
+``num_detections`` (int64 (1,)). Actions in Habitat numbering: 0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT,
+3 TURN_RIGHT, 4 MOVE_BACKWARD (``num_actions=4`` drops the last). Only one env per process: MiniWorld
+compiles every scene into display list 1, so a second env in the same process overwrites the first.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import difflib
+import io
+import math
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from rfsg.envs import task
+from rfsg.envs._gl import import_miniworld
+from rfsg.envs.config import EnvConfig
+from rfsg.envs.detections import IdPass, apply_noise, pack
+from rfsg.envs.episodes import Episode, load_episodes, sample_episode, scene_indices
+from rfsg.envs.geodesic import FreeSpace
+from rfsg.envs.scenes import DOOR_HEIGHT, WALL_HEIGHT, Scene, get_scene, make_scene
+
+import_miniworld()
+from miniworld.entity import Agent, Box, MeshEnt  # noqa: E402
+from miniworld.miniworld import MiniWorldEnv  # noqa: E402
+from miniworld.params import DEFAULT_PARAMS  # noqa: E402
+
+
+class _StaticBox(Box):
+    """A Box compiled into the static display list (MiniWorld's Box is drawn every frame)."""
+
+    @property
+    def is_static(self):
+        return True
+
+
+class _TextureVariants:
+    """Stands in for the rng that ``Room._gen_static_data`` passes to ``Texture.get`` (wall, floor,
+    ceiling in that order), so each room gets the texture variant its scene names."""
+
+    def __init__(self, *stems: str):
+        self._picks = [int(s.rsplit("_", 1)[1]) - 1 for s in stems]
+
+    def integers(self, low, high):
+        return self._picks.pop(0)
+
+
+def _base(stem: str) -> str:
+    return stem.rsplit("_", 1)[0]
+
+
+def make_config(config: EnvConfig | None = None, **overrides) -> EnvConfig:
+    """``config`` (default EnvConfig()) with ``overrides`` applied; unknown keys list the valid ones."""
+    from rfsg.config import ConfigError
+
+    cfg = config if config is not None else EnvConfig()
+    names = [f.name for f in dataclasses.fields(EnvConfig)]
+    for key in overrides:
+        if key not in names:
+            close = difflib.get_close_matches(key, names, n=1)
+            hint = f" Did you mean '{close[0]}'?" if close else ""
+            raise ConfigError(f"unknown ImageNavEnv option '{key}'.{hint} Valid options: {', '.join(names)}")
+    cfg = dataclasses.replace(cfg, **overrides)
+    cfg.validate()
+    return cfg
+
+
+class ImageNavEnv(MiniWorldEnv):
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    def __init__(self, split: str | None = None, resolution: int | None = None, seed: int | None = None, *,
+                 config: EnvConfig | None = None, episodes: list[Episode] | str | Path | None = None,
+                 render_mode: str | None = None, **overrides):
+        if split is not None:
+            overrides["split"] = split
+        if resolution is not None:
+            overrides["resolution"] = resolution
+        self.cfg = cfg = make_config(config, **overrides)
+        if isinstance(episodes, (str, Path)):
+            episodes = load_episodes(episodes)
+        self._episode_list = list(episodes) if episodes is not None else None
+        if self._episode_list is not None and not self._episode_list:
+            raise ValueError("ImageNavEnv got an empty episode list")
+        self._init_seed = seed
+        self._cursor = 0
+        self._scene: Scene | None = None
+        self._scene_left = 0
+        self._scene_pool: list[int] | None = None
+        self._in_init = True
+        params = DEFAULT_PARAMS.no_random()
+        params.set("forward_step", cfg.forward_step)
+        params.set("turn_step", cfg.turn_angle)
+        params.set("cam_fov_y", cfg.hfov)  # square images: vertical FOV = horizontal FOV
+        params.set("cam_height", cfg.camera_height)
+        # MiniWorld prints "Falling back to num_samples=4" (llvmpipe's MSAA limit) for each framebuffer.
+        with contextlib.redirect_stdout(io.StringIO()):
+            super().__init__(max_episode_steps=cfg.max_steps, obs_width=cfg.resolution, obs_height=cfg.resolution,
+                             window_width=cfg.resolution, window_height=cfg.resolution, params=params,
+                             domain_rand=False, render_mode=render_mode)
+        self._in_init = False
+        self.action_space = spaces.Discrete(cfg.num_actions)
+        img = spaces.Box(0, 255, (cfg.resolution, cfg.resolution, 3), np.uint8)
+        self.observation_space = spaces.Dict({
+            "rgb": img,
+            "imagegoal": img,
+            "detections": spaces.Box(-np.inf, np.inf, (cfg.max_detections, 6), np.float32),
+            "num_detections": spaces.Box(0, cfg.max_detections, (1,), np.int64),
+        })
+        with contextlib.redirect_stdout(io.StringIO()):
+            self._id_pass = IdPass(self, cfg.detection_resolution)
+        self._noise_rng = np.random.default_rng(0)
+
+    # ------------------------------------------------------------------ scenes
+    def _load_scene(self, scene: Scene) -> None:
+        """Build the MiniWorld world of ``scene`` (what MiniWorldEnv.reset does, minus the random layout)."""
+        self._scene = scene
+        self.agent = Agent()
+        self.agent.radius = self.cfg.agent_radius
+        self.entities, self.rooms, self.wall_segs = [], [], []
+        for r in scene.rooms:
+            self.add_rect_room(r.min_x, r.max_x, r.min_z, r.max_z, wall_height=WALL_HEIGHT,
+                               wall_tex=_base(r.wall_tex), floor_tex=_base(r.floor_tex), ceil_tex=_base(r.ceil_tex))
+        for d in scene.doors:
+            extent = {"min_z": d.lo, "max_z": d.hi} if d.axis == "x" else {"min_x": d.lo, "max_x": d.hi}
+            self.connect_rooms(self.rooms[d.a], self.rooms[d.b], max_y=DOOR_HEIGHT, **extent)
+        self._gen_static_data()
+        self._objects = []
+        for o in scene.objects:
+            if o.kind == "box":
+                ent = _StaticBox(o.color, size=o.height)
+            else:
+                mesh = f"{o.kind}_{o.color}" if o.kind in ("key", "ball") else o.kind
+                ent = MeshEnt(mesh, height=o.height, static=True)
+            self.place_entity(ent, pos=np.array([o.x, 0.0, o.z]), dir=o.dir)
+            ent.randomize(self.params, None)
+            self._objects.append((ent, o.class_id))
+        self.params.sample_many(None, self, ["sky_color", "light_pos", "light_color", "light_ambient"])
+        min_x, max_x, min_z, max_z = scene.bounds
+        self.light_pos = [(min_x + max_x) / 2, 2.5, (min_z + max_z) / 2]
+        self.max_forward_step = self.params.get_max("forward_step")
+        self.min_x, self.max_x, self.min_z, self.max_z = min_x, max_x, min_z, max_z
+        self.agent.randomize(self.params, None)
+        self._render_static()
+        self._id_pass.compile(self._objects)
+        self._space = FreeSpace(scene, self.cfg.agent_radius, self.cfg.geodesic_cell_size)
+
+    def _gen_static_data(self):
+        specs = self._scene.rooms
+        for room, spec in zip(self.rooms, list(specs) + [None] * (len(self.rooms) - len(specs))):
+            variants = _TextureVariants(spec.wall_tex, spec.floor_tex, spec.ceil_tex) if spec else None
+            room._gen_static_data(self.params, variants)
+        self.wall_segs = np.concatenate([r.wall_segs for r in self.rooms])
+        self.room_probs = np.array([r.area for r in self.rooms], dtype=float)
+        self.room_probs /= self.room_probs.sum()
+
+    def _next_episode(self, options: dict) -> tuple[Episode, object]:
+        cfg = self.cfg
+        if options.get("episode") is not None:
+            return options["episode"], None
+        if self._episode_list is not None:
+            ep = self._episode_list[self._cursor % len(self._episode_list)]
+            self._cursor += 1
+            return ep, None
+        if self._scene_pool is None:
+            self._scene_pool = scene_indices(cfg.split, cfg.num_scenes, cfg.min_rooms, cfg.max_rooms)
+        for _ in range(100):
+            if self._scene_left <= 0 or self._scene is None:
+                index = self._scene_pool[int(self.np_random.integers(len(self._scene_pool)))]
+                self._load_scene(make_scene(cfg.split, index))
+                self._scene_left = cfg.scene_repeat
+            self._scene_left -= 1
+            got = sample_episode(self._scene, self._space, self.np_random, f"{self._scene.scene_id}_{self._cursor}",
+                                 min_distance=cfg.min_goal_distance, max_distance=cfg.max_goal_distance,
+                                 hfov=cfg.hfov, min_view_depth=cfg.goal_view_min_depth)
+            if got is not None:
+                self._cursor += 1
+                return got
+            self._scene_left = 0
+        raise RuntimeError(f"could not sample an episode with geodesic distance {cfg.min_goal_distance}-"
+                           f"{cfg.max_goal_distance} m in 100 scenes of split {cfg.split}")
+
+    # --------------------------------------------------------------- gym API
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if self._in_init:  # MiniWorldEnv.__init__ calls reset(); the first real reset comes from the user
+            return None, {}
+        if seed is None and self._init_seed is not None:
+            seed, self._init_seed = self._init_seed, None
+        gym.Env.reset(self, seed=seed)
+        if seed is not None:
+            self._cursor, self._scene_left = 0, 0
+            self._noise_rng = np.random.default_rng(self.np_random.integers(2**63))
+        ep, field_ = self._next_episode(options or {})
+        if self._scene is None or self._scene.scene_id != ep.scene_id:
+            self._load_scene(get_scene(ep.scene_id))
+        self.episode = ep
+        self._field = field_ if field_ is not None else self._space.distance_field(*ep.goal_xz)
+        self._goal_dir = ep.goal_dir
+        self.agent.pos = np.array([ep.goal_xz[0], 0.0, ep.goal_xz[1]])
+        self.agent.dir = self._goal_dir
+        self._goal_image = self.render_obs()
+        self.agent.pos = np.array([ep.start_xz[0], 0.0, ep.start_xz[1]])
+        self.agent.dir = ep.start_dir
+        self.step_count = 0
+        self._path_length = 0.0
+        self._collisions = 0
+        self._distance = self._field.lookup(*ep.start_xz)
+        self._shortest = float(ep.info.get("geodesic_distance", self._distance))
+        self._dtv = self._distance_to_view()
+        return self._observe(), {"distance_to_goal": self._distance}
+
+    def step(self, action):
+        cfg = self.cfg
+        action = int(action)
+        if not 0 <= action < cfg.num_actions:
+            raise ValueError(f"action {action} is outside Discrete({cfg.num_actions}): {task.ACTION_NAMES[:cfg.num_actions]}")
+        self.step_count += 1
+        before = self.agent.pos.copy()
+        if action in (task.MOVE_FORWARD, task.MOVE_BACKWARD):
+            sign = 1.0 if action == task.MOVE_FORWARD else -1.0
+            if not self.move_agent(sign * cfg.forward_step, 0.0):
+                self._collisions += 1  # MiniWorld leaves a blocked agent exactly in place (no sliding)
+        elif action == task.TURN_LEFT:
+            self.turn_agent(cfg.turn_angle)
+        elif action == task.TURN_RIGHT:
+            self.turn_agent(-cfg.turn_angle)
+        self._path_length += float(np.linalg.norm(self.agent.pos - before))
+        x, z = float(self.agent.pos[0]), float(self.agent.pos[2])
+        distance = self._field.lookup(x, z)
+        if not math.isfinite(distance):
+            distance = self._distance
+        stop = action == task.STOP
+        success = task.is_success(stop, distance, cfg.success_distance)
+        if cfg.reward == "habitat":
+            reward = task.habitat_reward(self._distance, distance, success, cfg.slack_reward, cfg.success_reward)
+        else:
+            self._distance = distance
+            dtv = self._distance_to_view()
+            radius = 0.0 if cfg.official_view_match_bug else cfg.success_distance
+            match = task.view_match(success, distance, self._angle(), radius, cfg.view_match_weight,
+                                    math.radians(cfg.view_match_angle))
+            reward = task.distance_to_view_reward(self._dtv, dtv, match, cfg.slack_reward, cfg.success_reward)
+            self._dtv = dtv
+        self._distance = distance
+        terminated = stop
+        truncated = not stop and self.step_count >= cfg.max_steps
+        info = {"distance_to_goal": distance}
+        if terminated or truncated:
+            info.update(self.episode_metrics(success))
+        return self._observe(), float(reward), terminated, truncated, info
+
+    def episode_metrics(self, success: bool) -> dict:
+        ep = self.episode
+        return {
+            "success": float(success),
+            "spl": task.spl(success, self._shortest, self._path_length),
+            "soft_spl": task.soft_spl(self._distance, self._shortest, self._path_length),
+            "path_length": self._path_length,
+            "collisions": self._collisions,
+            "steps": self.step_count,
+            "episode_id": ep.episode_id,
+            "scene_id": ep.scene_id,
+            "difficulty": ep.info.get("difficulty", "none"),
+            "geodesic_distance": self._shortest,
+        }
+
+    def render(self):
+        return self.render_obs()
+
+    # --------------------------------------------------------------- helpers
+    def _angle(self) -> float:
+        return task.heading_error(self.agent.dir, self._goal_dir)
+
+    def _distance_to_view(self) -> float:
+        return task.distance_to_view(self._distance, self._angle(), self.cfg.success_distance)
+
+    def _observe(self) -> dict:
+        cfg = self.cfg
+        rows = np.zeros((0, 7), np.float32)
+        if cfg.detections and self._objects:
+            rows = self._id_pass.boxes(self._objects, cfg.hfov, cfg.det_min_pixels)
+        if cfg.det_box_jitter or cfg.det_miss_rate or cfg.det_false_positives or cfg.det_confidence_noise:
+            rows = apply_noise(rows, self._noise_rng, jitter=cfg.det_box_jitter, miss_rate=cfg.det_miss_rate,
+                               false_positives=cfg.det_false_positives, confidence_noise=cfg.det_confidence_noise)
+        det, n = pack(rows, cfg.max_detections)
+        return {"rgb": self.render_obs(), "imagegoal": self._goal_image, "detections": det, "num_detections": n}
+
+    @property
+    def scene(self) -> Scene:
+        return self._scene
+
+    @property
+    def distance_field(self):
+        return self._field
+
+    def geodesic_distance(self) -> float:
+        """Current geodesic distance to the goal (m)."""
+        return self._distance
+
+    def oracle_action(self, stop_distance: float | None = None) -> int:
+        """Next action of a shortest-path follower on the distance field.
+
+        Of the 12 headings reachable by turning, it picks the one whose forward step lowers the
+        geodesic distance most without a collision, turns towards it the short way, and stops once
+        within ``stop_distance`` (default half the success distance) or when no step gets closer
+        inside the success radius."""
+        cfg = self.cfg
+        stop_distance = cfg.success_distance / 2 if stop_distance is None else stop_distance
+        pos, here = self.agent.pos, self._distance
+        if here < stop_distance:
+            return task.STOP
+        n = int(round(360 / cfg.turn_angle))
+        best_k, best_d = 0, math.inf
+        for k in sorted(range(-(n // 2) + 1, n // 2 + 1), key=abs):  # 0, 1, -1, 2, ... prefers fewer turns on ties
+            heading = self.agent.dir + math.radians(cfg.turn_angle) * k
+            nxt = pos + cfg.forward_step * np.array([math.cos(heading), 0.0, -math.sin(heading)])
+            if self.intersect(self.agent, nxt, self.agent.radius):
+                continue
+            d = self._field.lookup(float(nxt[0]), float(nxt[2]))
+            if d < best_d - 1e-6:
+                best_k, best_d = k, d
+        if best_d >= here and here < cfg.success_distance:
+            return task.STOP
+        if best_k == 0:
+            return task.MOVE_FORWARD
+        return task.TURN_LEFT if best_k > 0 else task.TURN_RIGHT
