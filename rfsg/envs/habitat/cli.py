@@ -1,9 +1,35 @@
-"""Command-line subcommands of this subpackage. Keep imports of heavy modules inside the handlers."""
+"""``rfsg convert-checkpoint``: official FGPrompt / RFSG checkpoints -> rfsg checkpoints."""
 
 
 def register(sub) -> None:
-    """Add this subpackage's subcommands to the top-level ``rfsg`` parser."""
+    p = sub.add_parser(
+        "convert-checkpoint",
+        help="import an official FGPrompt mid-fusion or RFSG checkpoint (habitat-baselines .pth)",
+        description="Import an official checkpoint (keys 'actor_critic.*') into an rfsg checkpoint: FGPrompt "
+                    "mid-fusion -> model.fusion=film, RFSG -> model.fusion=rfsg with the official options. The "
+                    "result works with `rfsg eval --checkpoint` and `rfsg train --init-from`.")
+    p.add_argument("checkpoint", help="official .pth file (e.g. FGPrompt's mid-fusion-r9.pth)")
+    p.add_argument("--from", dest="source", choices=("fgprompt", "rfsg"), required=True, help="which code wrote it")
+    p.add_argument("--out", required=True, help="rfsg checkpoint to write")
+    p.add_argument("--config", default=None, help="base config for the non-model settings (e.g. configs/habitat/gibson.yaml)")
+    p.add_argument("overrides", nargs="*", help="section.key=value overrides of the base config")
+    p.set_defaults(func=_convert)
+
+
+def _convert(args) -> int:
+    from rfsg.config import load_config
+    from rfsg.models.convert import ConversionError, convert_checkpoint
+
+    base = load_config(args.config, args.overrides)
+    try:
+        summary = convert_checkpoint(args.checkpoint, args.out, args.source, base)
+    except ConversionError as e:
+        print(f"rfsg convert-checkpoint: {e}")
+        return 1
+    print(f"converted {summary['tensors']} tensors ({summary['source']}, {summary['num_actions']} actions, "
+          f"model.fusion={summary['fusion']}) -> {summary['out']}")
+    return 0
 
 
 def register_bench(bench_sub) -> None:
-    """Add this subpackage's ``rfsg bench <name>`` benchmarks."""
+    """No habitat benchmarks: habitat-sim is not installable on CPU-only machines."""
