@@ -61,7 +61,12 @@ def _inspect(args) -> int:
     import numpy as np
 
     from rfsg.envs.episodes import episode_set_path, load_episodes
+    from rfsg.envs.habitat.datasets import is_official_episode_file
 
+    if is_official_episode_file(args.path):  # Habitat PointNav-v1 / ImageNav-v1 (docs/habitat.md)
+        from rfsg.envs.habitat.cli import inspect_official
+
+        return inspect_official(args.path)
     path = episode_set_path(args.path)
     eps = load_episodes(path)
     d = np.array([e.info["geodesic_distance"] for e in eps])

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
+
+from rfsg.envs.habitat.config import HabitatConfig
 
 
 @dataclass
@@ -74,12 +76,14 @@ class EnvConfig:
     """A goal heading is kept only if the median free distance across its view is at least this (m): no wall-facing goals."""
     geodesic_cell_size: float = 0.1
     """Cell size (m) of the occupancy grid for geodesic distances."""
+    habitat: HabitatConfig = field(default_factory=HabitatConfig)
+    """env.backend=habitat only: datasets, agent body, sliding, goal heading (rfsg.envs.habitat.config)."""
 
     def validate(self) -> None:
         from rfsg.config import ConfigError
         from rfsg.envs.scenes import SPLITS
 
-        if self.split not in SPLITS:
+        if self.backend == "miniworld" and self.split not in SPLITS:
             raise ConfigError(f"unknown split 'env.split={self.split}'. Valid splits: {', '.join(SPLITS)}")
         if self.resolution < 16:
             raise ConfigError(f"env.resolution must be >= 16, got {self.resolution}")

@@ -33,3 +33,18 @@ def _convert(args) -> int:
 
 def register_bench(bench_sub) -> None:
     """No habitat benchmarks: habitat-sim is not installable on CPU-only machines."""
+
+
+def inspect_official(path) -> int:
+    """``rfsg episodes inspect`` for a habitat PointNav-v1 / ImageNav-v1 file."""
+    from rfsg.envs.habitat.datasets import load_habitat_episodes, summarize
+
+    s = summarize(load_habitat_episodes(path))
+    print(f"{s['path']}: {s['format']}, {s['episodes']} episodes, {s['scenes']} scenes, {s['files']} files")
+    if s["geodesic_distance"]:
+        g = s["geodesic_distance"]
+        print(f"  geodesic {g['min']:.2f}-{g['max']:.2f} m (mean {g['mean']:.2f})")
+    if s["difficulty"]:
+        print("  difficulty " + ", ".join(f"{k}: {v}" for k, v in s["difficulty"].items()))
+    print(f"  goal radius {s['goal_radius']}, episodes with goal views: {s['with_views']}")
+    return 0

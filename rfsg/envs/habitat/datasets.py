@@ -278,3 +278,15 @@ def summarize(dataset: HabitatDataset) -> dict:
         "goal_radius": sorted({g.radius for e in dataset.episodes for g in e.goals if g.radius is not None}) or None,
         "with_views": sum(any(g.views is not None for g in e.goals) for e in dataset.episodes),
     }
+
+
+def is_official_episode_file(path: str | Path) -> bool:
+    """A habitat PointNav-v1/ImageNav-v1 file rather than rfsg's own episodes (whose goals carry a
+    ``rotation``): it has a content/ folder, or its first goal has no rotation."""
+    if not is_habitat_episode_file(path):
+        return False
+    if has_content_dir(path):
+        return True
+    episodes = read_json_gz(path)["episodes"]
+    goal = (episodes[0].get("goals") or [{}])[0] if episodes and isinstance(episodes[0], dict) else {}
+    return isinstance(goal, dict) and "rotation" not in goal

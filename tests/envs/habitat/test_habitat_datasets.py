@@ -120,3 +120,20 @@ def test_not_an_episode_file(tmp_path):
     (tmp_path / "plain.json.gz").write_bytes(b"not gzip")
     with pytest.raises(HabitatDatasetError, match="not a readable gzip"):
         load_habitat_episodes(tmp_path / "plain.json.gz", dataset_type="PointNav-v1")
+
+
+def test_episodes_inspect_reads_official_files(tmp_path, capsys):
+    from rfsg.cli import main
+    from rfsg.envs.habitat.datasets import is_official_episode_file
+
+    top = write_gz(tmp_path / "val_hard" / "val_hard.json.gz", {"episodes": []})
+    write_gz(tmp_path / "val_hard" / "content" / "abc.json.gz", {"episodes": [hm3d_episode(0, "abc")]})
+    single = write_gz(tmp_path / "val" / "val.json.gz", {"episodes": [gibson_episode(0)]})
+    ours = write_gz(tmp_path / "ours.json.gz", {"episodes": [{**gibson_episode(0), "goals": [
+        {"position": [0, 0, 0], "rotation": [0, 0, 0, 1]}]}]})
+    assert is_official_episode_file(top) and is_official_episode_file(single) and not is_official_episode_file(ours)
+    assert main(["episodes", "inspect", str(top)]) == 0
+    out = capsys.readouterr().out
+    assert "ImageNav-v1, 1 episodes, 1 scenes, 1 files" in out and "goal views: 1" in out
+    assert main(["episodes", "inspect", str(single)]) == 0
+    assert "PointNav-v1, 1 episodes" in capsys.readouterr().out
