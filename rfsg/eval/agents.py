@@ -103,11 +103,12 @@ def load_policy(path, device):
     """``(policy, cfg)`` from a checkpoint (the format of docs/architecture.md, Checkpoints)."""
     from pathlib import Path
 
+    from rfsg.rl.checkpoint import CheckpointError
     from rfsg.rl.checkpoint import load_policy as _load
 
     if not Path(path).is_file():
-        raise FileNotFoundError(f"checkpoint not found: {path} (train one with `rfsg train`, or use "
-                                f"--agent oracle / --agent random, which need none)")
+        raise CheckpointError(f"checkpoint not found: {path} (train one with `rfsg train`, or use "
+                              f"--agent oracle / --agent random, which need none)")
     return _load(path, device)
 
 

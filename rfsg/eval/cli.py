@@ -1,9 +1,66 @@
-"""Command-line subcommands of this subpackage. Keep imports of heavy modules inside the handlers."""
+"""``rfsg eval`` and ``rfsg demo``. Heavy modules are imported inside the handlers."""
+
+from __future__ import annotations
+
+import argparse
+
+DEMO_CHECKPOINT = "rfsg/data/checkpoints/rfsg_miniworld.pt"
+"""The trained agent shipped in the repository (resolved inside the installed package)."""
 
 
 def register(sub) -> None:
-    """Add this subpackage's subcommands to the top-level ``rfsg`` parser."""
+    p = sub.add_parser(
+        "eval", help="evaluate an agent on a fixed episode set: SR/SPL with 95%% CIs, CSV, JSON, videos, maps",
+        description="Run the fixed episodes of a split and report SR and SPL with 95% confidence intervals "
+                    "(Wilson for SR, Student-t for SPL) per difficulty and overall, with the settings that "
+                    "change them. Greedy actions unless --sample.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("--checkpoint", help="policy checkpoint (needed for --agent policy); its config sets the env")
+    p.add_argument("--config", help="YAML config for the env when there is no checkpoint (oracle/random)")
+    p.add_argument("--split", choices=["val", "test", "test_unseen"], default=None, help="episode split (default: eval.split)")
+    p.add_argument("--difficulty", choices=["easy", "medium", "hard", "all"], default=None)
+    p.add_argument("--episodes", type=int, default=None, help="first N episodes of each difficulty (default all)")
+    p.add_argument("--num-envs", type=int, default=None, help="parallel environments (one process each)")
+    p.add_argument("--agent", choices=["policy", "random", "oracle"], default=None,
+                   help="policy (needs --checkpoint), random (lower bound) or oracle (shortest path, upper bound)")
+    p.add_argument("--out", help="output directory (default eval.out_dir/<agent>-<split>-<difficulty>)")
+    p.add_argument("--json", help="summary JSON path (default OUT/summary.json)")
+    p.add_argument("--csv", help="per-episode CSV path (default OUT/episodes.csv)")
+    p.add_argument("--video", action="store_true", help="write one video per episode to OUT/videos")
+    p.add_argument("--video-format", choices=["mp4", "gif"], default=None)
+    p.add_argument("--maps", action="store_true", help="write a PNG grid of the paths on top-down maps to OUT/maps.png")
+    p.add_argument("--sample", action="store_true", help="sample actions (as the official code) instead of greedy")
+    p.add_argument("--seed", type=int, default=None, help="seed of the envs and of --sample / --agent random")
+    p.add_argument("--device", default=None, help="torch device (default: the config's, auto)")
+    p.add_argument("overrides", nargs="*", help="config overrides, e.g. env.success_distance=0.2 eval.max_steps=1000")
+    p.set_defaults(func=_eval)
+
+    d = sub.add_parser(
+        "demo", help="evaluate the shipped agent on a few test episodes; write a video and a map to outputs/demo",
+        description="Downloads nothing. Uses the checkpoint shipped in the repository; if there is none yet it "
+                    "runs the oracle and random reference agents instead and says so.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    d.add_argument("--episodes", type=int, default=2, help="episodes per difficulty")
+    d.add_argument("--num-envs", type=int, default=2)
+    d.add_argument("--out", default="outputs/demo")
+    d.add_argument("--checkpoint", default=None, help=f"default: {DEMO_CHECKPOINT} inside the package")
+    d.set_defaults(func=_demo)
 
 
 def register_bench(bench_sub) -> None:
-    """Add this subpackage's ``rfsg bench <name>`` benchmarks."""
+    """No benchmarks here: evaluation speed is env speed plus model speed (rfsg bench env / model)."""
+
+
+def _eval(args) -> int:
+    from rfsg.eval.evaluate import evaluate, resolve_config
+
+    cfg, policy = resolve_config(args)
+    summary, _ = evaluate(cfg, policy, checkpoint=args.checkpoint, out=args.out, json_path=args.json,
+                       csv_path=args.csv)
+    return 0 if summary["overall"]["n"] else 1
+
+
+def _demo(args) -> int:
+    from rfsg.eval.demo import run_demo
+
+    return run_demo(args)

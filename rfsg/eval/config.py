@@ -28,6 +28,8 @@ class EvalConfig:
     """Where the per-episode CSV, the summary JSON, videos and maps go."""
     video: bool = False
     """Write one video per episode (observation | goal | map | detections | scene-graph adjacency)."""
+    max_videos: int | None = None
+    """Videos of the first N episodes only (null: every episode)."""
     video_format: Literal["mp4", "gif"] = "mp4"
     video_fps: int = 6
     maps: bool = False

@@ -89,23 +89,25 @@ def render_path(ep: EpisodePath, width: int, height: int, upto: int | None = Non
     return canvas
 
 
-def legend(width: int) -> Image.Image:
-    img = Image.new("RGB", (width, 26), (255, 255, 255))
+def legend(width: int, dark: bool = False) -> Image.Image:
+    """One line explaining the path markers, on white (or on the video's dark background)."""
+    bg, fg = ((20, 20, 20), (230, 230, 230)) if dark else ((255, 255, 255), (0, 0, 0))
+    img = Image.new("RGB", (width, 24), bg)
     d = ImageDraw.Draw(img)
     f = font(13)
     x = 8
-    d.line([(x, 13), (x + 24, 13)], fill=PATH_COLOR, width=3)
-    d.text((x + 30, 6), "path walked", fill=(0, 0, 0), font=f)
-    x += 140
-    d.ellipse([x, 7, x + 12, 19], fill=START_COLOR)
-    d.text((x + 18, 6), "start", fill=(0, 0, 0), font=f)
-    x += 80
-    d.ellipse([x, 5, x + 16, 21], outline=GOAL_COLOR, width=2)
-    d.ellipse([x + 5, 10, x + 11, 16], fill=GOAL_COLOR)
-    d.text((x + 22, 6), "goal", fill=(0, 0, 0), font=f)
+    d.line([(x, 12), (x + 24, 12)], fill=PATH_COLOR, width=3)
+    d.text((x + 30, 5), "path walked", fill=fg, font=f)
+    x += 130
+    d.ellipse([x, 6, x + 12, 18], fill=START_COLOR)
+    d.text((x + 18, 5), "start", fill=fg, font=f)
     x += 70
-    d.polygon([(x + 14, 13), (x, 6), (x, 20)], fill=(255, 160, 0), outline=(0, 0, 0))
-    d.text((x + 20, 6), "agent at the end", fill=(0, 0, 0), font=f)
+    d.ellipse([x, 4, x + 16, 20], outline=GOAL_COLOR, width=2)
+    d.ellipse([x + 5, 9, x + 11, 15], fill=GOAL_COLOR)
+    d.text((x + 22, 5), "goal", fill=fg, font=f)
+    x += 65
+    d.polygon([(x + 14, 12), (x, 5), (x, 19)], fill=(255, 160, 0), outline=(0, 0, 0))
+    d.text((x + 20, 5), "agent", fill=fg, font=f)
     return img
 
 
@@ -127,7 +129,7 @@ def path_grid(episodes: Sequence[EpisodePath], cols: int = 4, cell: int = 300) -
         d.text((x + 2, y + 3), ep.title, fill=color, font=font(14))
         grid.paste(render_path(ep, cell, cell), (x, y + title_h))
         d.rectangle([x - 1, y + title_h - 1, x + cell, y + title_h + cell], outline=color, width=2)
-    grid.paste(legend(min(W, 480)), (pad, H - 30))
+    grid.paste(legend(min(W, 400)), (pad, H - 28))
     return np.asarray(grid)
 
 

@@ -1,9 +1,9 @@
-"""Episode videos: each frame is observation | goal | top-down map with the path so far |
-detection boxes | heat-map of the scene-graph adjacency, under a header with the step, the action
-and the distance to the goal.
+"""Episode videos. Each frame shows the observation, the goal, the detection boxes and a heat-map
+of the scene-graph adjacency (a 2 x 2 block of ``PANEL``-pixel panels) beside a double-size
+top-down map with the path so far, under a header with the step, the action and the distance to
+the goal, and above the map legend.
 
-Panels are ``PANEL`` pixels square and the frame size is a multiple of 16, so MP4 (H.264, yuv420p)
-needs no resizing and every frame of a video has the same size.
+The frame size is a multiple of 16, so MP4 (H.264, yuv420p) needs no resizing.
 """
 
 from __future__ import annotations
@@ -14,14 +14,14 @@ from typing import Sequence
 import numpy as np
 from PIL import Image, ImageDraw
 
-from rfsg.eval.pathmaps import EpisodePath, font, render_path
+from rfsg.eval.pathmaps import EpisodePath, font, legend, render_path
 
 PANEL = 224
+MAP = 2 * PANEL
 HEADER = 40
-CAPTION = 24
-PANELS = ("observation", "goal", "map", "detections", "scene graph")
-FRAME_SIZE = (HEADER + PANEL + CAPTION, len(PANELS) * PANEL)
-"""(height, width) of every frame: 288 x 1120."""
+FOOTER = 24
+FRAME_SIZE = (HEADER + MAP + FOOTER, 2 * PANEL + MAP)
+"""(height, width) of every frame: 512 x 896."""
 
 ACTION_NAMES = ("STOP", "FORWARD", "LEFT", "RIGHT", "BACKWARD")
 
@@ -64,7 +64,9 @@ def detections_panel(rgb: np.ndarray, detections: np.ndarray | None, count: int,
 
 def adjacency_panel(adjacency: np.ndarray | None, capacity: int = 16) -> Image.Image:
     """Heat-map of the N x N scene-graph adjacency (edge weight = cosine similarity, 1 on the
-    diagonal) in a ``capacity`` x ``capacity`` grid; unfilled node slots are grey."""
+    diagonal) in a ``capacity`` x ``capacity`` grid; unfilled node slots are grey. The colour scale
+    runs from the smallest weight (rounded down to 0.1, at most 0) to 1: node features are often
+    all alike (cosines above 0.9), and a fixed 0-1 scale would paint them one colour."""
     img = Image.new("RGB", (PANEL, PANEL), (40, 40, 40))
     d = ImageDraw.Draw(img)
     if adjacency is None:
@@ -72,16 +74,17 @@ def adjacency_panel(adjacency: np.ndarray | None, capacity: int = 16) -> Image.I
         return img
     n = adjacency.shape[0]
     capacity = max(capacity, n)
+    lo = np.floor(adjacency.min() * 10) / 10 if n and adjacency.min() < 1 else 0.0
     bar = 14
     side = PANEL - bar - 10
     cell = side / capacity
     grid = np.full((capacity, capacity, 3), 90, np.uint8)
-    grid[:n, :n] = viridis(adjacency)
+    grid[:n, :n] = viridis((adjacency - lo) / (1.0 - lo))
     heat = Image.fromarray(grid).resize((round(cell * capacity),) * 2, Image.NEAREST)
     img.paste(heat, (2, 2))
     ramp = viridis(np.linspace(1, 0, side))[:, None].repeat(bar, 1)
     img.paste(Image.fromarray(ramp), (side + 6, 2))
-    d.text((side + 4, side - 10), "0", fill=(230, 230, 230), font=font(10), anchor="rb")
+    d.text((side + 4, side), f"{lo:.1f}", fill=(230, 230, 230), font=font(10), anchor="rb")
     d.text((side + 4, 2), "1", fill=(230, 230, 230), font=font(10), anchor="rt")
     return img
 
@@ -98,6 +101,7 @@ class EpisodeVideo:
         self.max_steps = max_steps
         self.class_names = class_names
         self.graph_capacity = graph_capacity
+        self._legend = legend(MAP, dark=True)
 
     def frame(self, step: int, rgb: np.ndarray, distance: float, action: int | None,
               detections: np.ndarray | None = None, num_detections: int = 0,
@@ -116,25 +120,29 @@ class EpisodeVideo:
             status += f"   {outcome}"
         color = (120, 255, 120) if outcome == "SUCCESS" else (255, 120, 120) if outcome else (230, 230, 230)
         d.text((w - 10, 11), status, fill=color, font=font(16), anchor="ra")
-        panels = [_panel(rgb), self.goal, self._map(step),
-                  detections_panel(rgb, detections, num_detections, self.class_names),
-                  adjacency_panel(adjacency, self.graph_capacity)]
         n_graph = 0 if adjacency is None else adjacency.shape[0]
-        captions = ["observation", "goal image", "top-down map, path so far",
-                    f"detections ({num_detections})", f"scene-graph adjacency ({n_graph} nodes)"]
-        for i, (p, c) in enumerate(zip(panels, captions)):
-            img.paste(p, (i * PANEL, HEADER))
-            d.text((i * PANEL + PANEL / 2, HEADER + PANEL + 4), c, fill=(220, 220, 220), font=font(13), anchor="ma")
-            if i:
-                d.line([(i * PANEL, HEADER), (i * PANEL, HEADER + PANEL)], fill=(20, 20, 20), width=2)
+        panels = [(_panel(rgb), "observation", 0, 0), (self.goal, "goal image", PANEL, 0),
+                  (detections_panel(rgb, detections, num_detections, self.class_names),
+                   f"detections ({num_detections})", 0, PANEL),
+                  (adjacency_panel(adjacency, self.graph_capacity), f"scene graph ({n_graph} nodes)", PANEL, PANEL),
+                  (self._map(step), "top-down map", 2 * PANEL, 0)]
+        for p, caption, x, y in panels:
+            img.paste(p, (x, HEADER + y))
+            tw = font(13).getlength(caption)
+            d.rectangle([x, HEADER + y, x + tw + 8, HEADER + y + 18], fill=(0, 0, 0))
+            d.text((x + 4, HEADER + y + 2), caption, fill=(255, 255, 255), font=font(13))
+        d.line([(2 * PANEL, HEADER), (2 * PANEL, HEADER + MAP)], fill=(20, 20, 20), width=2)
+        d.line([(0, HEADER + PANEL), (2 * PANEL, HEADER + PANEL)], fill=(20, 20, 20), width=2)
+        d.line([(PANEL, HEADER), (PANEL, HEADER + MAP)], fill=(20, 20, 20), width=2)
+        img.paste(self._legend, (w - self._legend.width, HEADER + MAP))
         return np.asarray(img)
 
     def _map(self, step: int) -> Image.Image:
         if self.path is None:
-            img = Image.new("RGB", (PANEL, PANEL), (255, 255, 255))
-            ImageDraw.Draw(img).text((PANEL / 2, PANEL / 2), "no map", fill=(0, 0, 0), font=font(14), anchor="mm")
+            img = Image.new("RGB", (MAP, MAP), (255, 255, 255))
+            ImageDraw.Draw(img).text((MAP / 2, MAP / 2), "no map", fill=(0, 0, 0), font=font(14), anchor="mm")
             return img
-        return render_path(self.path, PANEL, PANEL, upto=min(step + 1, len(self.path.path)))
+        return render_path(self.path, MAP, MAP, upto=min(step + 1, len(self.path.path)))
 
 
 class VideoWriter:

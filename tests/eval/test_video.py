@@ -29,7 +29,7 @@ def test_video_has_expected_frames_and_size(tmp_path, ext):
 
 
 def test_adjacency_heatmap_colours_cells():
-    adj = np.array([[1.0, 0.0], [0.0, 1.0]])
+    adj = np.array([[1.0, 0.0], [0.0, 1.0]])  # colour scale 0-1
     img = np.asarray(adjacency_panel(adj, capacity=4))
     cell = (PANEL - 24) / 4
     c = lambda r, k: img[int(2 + (r + 0.5) * cell), int(2 + (k + 0.5) * cell)]  # noqa: E731

@@ -1,0 +1,175 @@
+"""``rfsg eval`` end to end: config, episodes, agent, run, then the CSV, JSON, table, videos and maps."""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from pathlib import Path
+
+from rfsg.config import Config, ConfigError, config_from_dict, config_to_dict, load_config, parse_overrides
+from rfsg.eval.metrics import DIFFICULTIES, format_table, summarize, write_csv, write_json
+
+ACTION_SET = ("STOP", "MOVE_FORWARD", "TURN_LEFT", "TURN_RIGHT", "MOVE_BACKWARD")
+
+
+def _merge(base: dict, top: dict) -> dict:
+    out = dict(base)
+    for k, v in top.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def resolve_config(args):
+    """The Config and (for the policy agent) the policy: the checkpoint's own config (so the env
+    matches what the policy was trained on) or ``--config``, then the flags, then ``key=value``."""
+    from rfsg.config import resolve_device
+
+    flags: dict = {"eval": {}}
+    for name, key in (("split", "split"), ("difficulty", "difficulty"), ("episodes", "episodes"),
+                      ("num_envs", "num_envs"), ("agent", "agent"), ("video_format", "video_format")):
+        if getattr(args, name, None) is not None:
+            flags["eval"][key] = getattr(args, name)
+    if getattr(args, "video", False):
+        flags["eval"]["video"] = True
+    if getattr(args, "maps", False):
+        flags["eval"]["maps"] = True
+    if getattr(args, "sample", False):
+        flags["eval"]["deterministic"] = False
+    if getattr(args, "seed", None) is not None:
+        flags["seed"] = args.seed
+    if getattr(args, "device", None):
+        flags["device"] = args.device
+    extra = _merge(flags, parse_overrides(getattr(args, "overrides", []) or []))
+    agent = extra["eval"].get("agent")
+    policy = None
+    if args.checkpoint:
+        if args.config:
+            raise ConfigError("--config and --checkpoint: the checkpoint carries its own config; change "
+                              "evaluation settings with key=value overrides instead")
+        if agent is None:
+            extra["eval"]["agent"] = agent = "policy"
+        from rfsg.eval.agents import load_policy
+
+        base = Config()
+        device = resolve_device(extra.get("device", base.device))
+        policy, ckpt_cfg = load_policy(args.checkpoint, device)
+        # Keep the checkpoint's model and env; the run's own eval section and flags apply on top.
+        data = config_to_dict(ckpt_cfg)
+        data["eval"] = config_to_dict(Config())["eval"]
+        cfg = config_from_dict(_merge(data, extra))
+        if agent != "policy":
+            policy = None
+    else:
+        if agent in (None, "policy"):
+            raise ConfigError("--agent policy needs --checkpoint PATH (or use --agent oracle / --agent random)")
+        cfg = load_config(args.config, [])
+        cfg = config_from_dict(_merge(config_to_dict(cfg), extra))
+    return cfg, policy
+
+
+def settings_of(cfg: Config) -> dict:
+    """Every setting that changes SR/SPL, stored with every result (``cfg`` from :func:`run_config`)."""
+    e = cfg.env
+    return {
+        "backend": e.backend,
+        "split": e.split,
+        "success_distance": e.success_distance,
+        "max_steps": e.max_steps,
+        "num_actions": e.num_actions,
+        "action_set": list(ACTION_SET[: e.num_actions]),
+        "turn_angle": e.turn_angle,
+        "forward_step": e.forward_step,
+        "resolution": e.resolution,
+        "hfov": e.hfov,
+        "detector": cfg.detector.kind,
+        "deterministic": cfg.eval.deterministic,
+        "seed": cfg.seed,
+    }
+
+
+def select_episodes(cfg: Config) -> list:
+    """The fixed episodes of ``eval.split`` for ``eval.difficulty``, the first ``eval.episodes`` of
+    each difficulty, in file order."""
+    from rfsg.envs.episodes import episode_set_path, load_episodes
+
+    wanted = DIFFICULTIES if cfg.eval.difficulty == "all" else (cfg.eval.difficulty,)
+    chosen = []
+    for d in wanted:
+        of_d = load_episodes(episode_set_path(f"{cfg.eval.split}_{d}"))
+        chosen += of_d if cfg.eval.episodes is None else of_d[: cfg.eval.episodes]
+    return chosen
+
+
+def run_config(cfg: Config) -> Config:
+    """The config the envs run with: ``eval.max_steps`` and ``eval.split`` replace the env's."""
+    return dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, max_steps=cfg.eval.max_steps, split=cfg.eval.split))
+
+
+def make_eval_envs(cfg: Config, episodes: list):
+    """A vector env of ``min(eval.num_envs, len(episodes))`` processes; env i cycles through its
+    share ``episodes[i::K]`` (``rfsg.eval.runner.shares``)."""
+    import functools
+
+    import gymnasium as gym
+
+    from rfsg.envs.imagenav import ImageNavEnv
+
+    env_cfg = run_config(cfg).env
+    k = max(1, min(cfg.eval.num_envs, len(episodes)))
+    fns = [functools.partial(ImageNavEnv, config=env_cfg, episodes=episodes[i::k]) for i in range(k)]
+    return gym.vector.AsyncVectorEnv(fns, context="forkserver", autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)
+
+
+def evaluate(cfg: Config, policy=None, *, checkpoint: str | None = None, out: str | None = None,
+             json_path: str | None = None, csv_path: str | None = None, title: str | None = None,
+             quiet: bool = False, envs=None, episodes: list | None = None) -> tuple[dict, list]:
+    """Run ``cfg.eval.agent`` on the selected episodes and write everything; returns the summary
+    and the per-episode runs (``rfsg.eval.runner.EpisodeRun``). ``envs`` (from
+    :func:`make_eval_envs` over the same ``episodes``) is reused instead of starting new processes."""
+    from rfsg.config import resolve_device
+    from rfsg.envs.scenes import CLASSES
+    from rfsg.eval.agents import make_agent
+    from rfsg.eval.recording import EpisodeRecorder, write_path_grid
+    from rfsg.eval.runner import run_episodes
+
+    ec = cfg.eval
+    rc = run_config(cfg)
+    out_dir = Path(out or Path(ec.out_dir) / f"{ec.agent}-{ec.split}-{ec.difficulty}")
+    agent = make_agent(ec.agent, cfg, resolve_device(cfg.device), policy)
+    episodes = select_episodes(cfg) if episodes is None else episodes
+    factory = None
+    if ec.video:
+        def factory(index, first_obs):
+            if ec.max_videos is not None and index >= ec.max_videos:
+                return None
+            return EpisodeRecorder(episodes[index], first_obs, rc, out_dir / "videos", agent.name, CLASSES)
+    if not quiet:
+        print(f"rfsg eval: {ec.agent} agent on {len(episodes)} {ec.split} episodes ({ec.difficulty}), "
+              f"{min(ec.num_envs, len(episodes))} envs", flush=True)
+    t0 = time.time()
+    own = envs is None
+    envs = make_eval_envs(cfg, episodes) if own else envs
+    try:
+        runs = run_episodes(agent, rc, episodes, envs, record_paths=ec.maps, recorder_factory=factory)
+    finally:
+        if own:
+            envs.close()
+    elapsed = time.time() - t0
+    results = [r.result for r in runs]
+    meta = {"agent": ec.agent, "checkpoint": checkpoint, "split": ec.split, "difficulty": ec.difficulty,
+            "num_envs": envs.num_envs, "wall_time_s": round(elapsed, 2)}
+    summary = summarize(results, settings_of(rc), meta, ec.spl_interval, cfg.seed)
+    csv_path = Path(csv_path or out_dir / "episodes.csv")
+    json_path = Path(json_path or out_dir / "summary.json")
+    write_csv(results, csv_path)
+    write_json(summary, json_path)
+    written = [csv_path, json_path]
+    if ec.maps:
+        written.append(write_path_grid(runs, episodes, out_dir / "maps.png", ec.max_map_panels))
+    written += [r.video for r in runs if r.video]
+    if not quiet:
+        head = title or f"{ec.agent} agent" + (f" {checkpoint}" if checkpoint else "")
+        print(format_table(summary, f"{head} | split {ec.split} | {elapsed:.1f} s"))
+        shown = ", ".join(str(p) for p in written[:4])
+        print(f"wrote {shown}" + (f" and {len(written) - 4} more videos" if len(written) > 4 else ""))
+    return summary, runs
