@@ -5,4 +5,6 @@ env:
   split: test
   max_steps: 500
 eval:
-  split: test
+  split: test        # rfsg eval runs the envs with eval.split and eval.max_steps
+  max_steps: 500
+  num_envs: 10       # at most the 14 test scenes

@@ -1,7 +1,8 @@
 # Cross-domain test (paper Tab. "trained on Gibson, validated on HM3D"): a Gibson-trained agent on the
 # HM3D ImageNav episodes without fine-tuning. Run once per difficulty:
-#   rfsg eval --config configs/habitat/hm3d_eval.yaml --checkpoint C eval.split=val_easy env.split=val_easy
-#   (then val_medium, val_hard). ImageNav-v1 episodes, one content/ file per scene.
+#   rfsg eval --config configs/habitat/hm3d_eval.yaml --checkpoint C eval.split=val_easy
+#   (then val_medium, val_hard). ImageNav-v1 episodes, one content/ file per scene; the difficulty of
+#   each episode is its split's suffix.
 base: gibson_eval.yaml
 env:
   split: val_easy

@@ -171,6 +171,25 @@ def step_reward(env_cfg, *, prev_potential: float, potential: float, distance: f
     raise ValueError(f"unknown reward {env_cfg.reward!r}")
 
 
+def episode_key(scene_id: str, episode_id) -> tuple[str, str]:
+    """Episodes are identified by (scene name, id): ids repeat across the per-scene files of a split."""
+    import os
+
+    return os.path.splitext(os.path.basename(str(scene_id)))[0], str(episode_id)
+
+
+def select_episodes(available, wanted) -> list:
+    """The habitat episodes of ``available`` named by ``wanted`` (objects with scene_id and episode_id),
+    in the order of ``wanted``; an episode the simulator did not load is an error naming it."""
+    index = {episode_key(e.scene_id, e.episode_id): e for e in available}
+    keys = [episode_key(w.scene_id, w.episode_id) for w in wanted]
+    missing = [k for k in keys if k not in index]
+    if missing:
+        raise KeyError(f"{len(missing)} requested episodes are not in the loaded habitat dataset, e.g. "
+                       f"{missing[:3]} (scene, episode_id); check env.habitat.data_path and content_scenes")
+    return [index[k] for k in keys]
+
+
 def unpack_step(result: tuple) -> tuple:
     """habitat.gym returns the old gym 4-tuple; newer releases the gymnasium 5-tuple. -> (obs, reward, done, info)."""
     if len(result) == 5:

@@ -41,6 +41,8 @@ class HabitatConfig:
     between runs for string ids unless PYTHONHASHSEED is fixed."""
     semantic_min_pixels: int = 20
     """detector.kind=simulator: an object instance needs this many visible pixels to count as detected."""
+    max_scene_repeat_steps: int = 50000
+    """Training: steps in one scene before the episode iterator moves to the next (official value)."""
     gpu_device_id: int = -1
     """CUDA device that renders; -1: LOCAL_RANK under torchrun, else 0."""
     overrides: list[str] = field(default_factory=list)

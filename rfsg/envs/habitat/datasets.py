@@ -65,6 +65,8 @@ class HabitatEpisode:
     info: dict = field(default_factory=dict)
     shortest_paths: list | None = None
     scene_dataset_config: str = "default"
+    content_scene: str | None = None
+    """Name of the content/{scene}.json.gz file it was read from (habitat's content_scenes name), if any."""
 
     @property
     def scene(self) -> str:
@@ -245,7 +247,11 @@ def load_habitat_episodes(
             raise HabitatDatasetError(
                 f"{content_dir(path)} has no file for scenes {missing}; available: {', '.join(available) or 'none'}")
         files = [content_dir(path) / f"{s}{CONTENT_EXT}" for s in scenes]
-        episodes = [e for f in files for e in _episodes_of(f, dataset_type, scenes_dir)]
+        episodes = []
+        for scene, f in zip(scenes, files):
+            for e in _episodes_of(f, dataset_type, scenes_dir):
+                e.content_scene = scene
+                episodes.append(e)
     else:
         files = [path]
         episodes = _episodes_of(path, dataset_type, scenes_dir)

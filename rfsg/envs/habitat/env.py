@@ -11,6 +11,8 @@ Needs habitat-sim (conda, GPU/EGL) and habitat-lab; see docs/habitat.md.
 
 from __future__ import annotations
 
+import itertools
+
 import gymnasium as gym
 import numpy as np
 
@@ -22,6 +24,7 @@ from rfsg.envs.habitat.adapter import (
     final_info,
     goal_yaw,
     path_step,
+    select_episodes,
     semantic_detections,
     step_reward,
     unpack_reset,
@@ -89,13 +92,14 @@ class HabitatImageNavEnv(gym.Env):
 
     ``detector``: a ``rfsg.detect.base.Detector`` run on every RGB frame (YOLO), or None;
     ``semantic=True`` takes ground-truth boxes from habitat's semantic sensor instead (scenes with
-    annotations, e.g. HM3D-semantics).
+    annotations, e.g. HM3D-semantics). ``episodes`` (objects with scene_id and episode_id, e.g.
+    ``HabitatEpisode``) makes the env play exactly those, in order and then again (evaluation).
     """
 
     metadata = {"render_modes": ["rgb_array"]}
 
     def __init__(self, env_cfg, *, seed: int = 0, split: str | None = None, content_scenes=None,
-                 detector=None, semantic: bool = False):
+                 detector=None, semantic: bool = False, episodes=None):
         from habitat.gym import make_gym_from_config
 
         self.cfg = env_cfg
@@ -107,6 +111,9 @@ class HabitatImageNavEnv(gym.Env):
                                      semantic_sensor=semantic)
         self._env = make_gym_from_config(config)
         self._rl_env = self._env.unwrapped  # habitat's RLTaskEnv
+        if episodes is not None:
+            chosen = select_episodes(self.habitat_env.episodes, list(episodes))
+            self.habitat_env.episode_iterator = itertools.cycle(chosen)
         n, k = int(env_cfg.resolution), int(env_cfg.max_detections)
         image = gym.spaces.Box(0, 255, (n, n, 3), np.uint8)
         self.observation_space = gym.spaces.Dict({

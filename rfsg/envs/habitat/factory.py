@@ -43,7 +43,7 @@ def worker_scenes(scenes: list[str], num_envs: int, env_index: int, environ=os.e
     return split_scenes(scenes, world * num_envs, rank * num_envs + env_index)
 
 
-def make_env(env_cfg, *, seed: int, split: str, content_scenes: list[str], detector_cfg=None):
+def make_env(env_cfg, *, seed: int, split: str, content_scenes: list[str], detector_cfg=None, episodes=None):
     """Top-level (picklable for forkserver workers): build one HabitatImageNavEnv."""
     from rfsg.envs.habitat.env import HabitatImageNavEnv
 
@@ -56,7 +56,7 @@ def make_env(env_cfg, *, seed: int, split: str, content_scenes: list[str], detec
 
             detector = build_detector(detector_cfg, max_detections=int(env_cfg.max_detections))
     return HabitatImageNavEnv(env_cfg, seed=seed, split=split, content_scenes=content_scenes,
-                              detector=detector, semantic=semantic)
+                              detector=detector, semantic=semantic, episodes=episodes)
 
 
 def env_fns(env_cfg, num_envs: int, seed: int, *, detector_cfg=None, split: str | None = None,
@@ -69,3 +69,36 @@ def env_fns(env_cfg, num_envs: int, seed: int, *, detector_cfg=None, split: str 
                           content_scenes=worker_scenes(scenes, num_envs, i, environ), detector_cfg=detector_cfg)
         for i in range(num_envs)
     ]
+
+
+def eval_episodes(env_cfg, split: str, difficulty: str = "all", limit: int | None = None) -> list:
+    """The episodes of ``split`` (file order, ``content_scenes`` applied) of one difficulty or all;
+    ``limit`` keeps the first N. The difficulty is the episode's own, else the split's suffix."""
+    from rfsg.envs.habitat.adapter import difficulty_of
+
+    hab = habitat_section(env_cfg)
+    dataset = load_habitat_episodes(episode_file(env_cfg, split), dataset_type=hab.dataset_type,
+                                    content_scenes=hab.content_scenes, scenes_dir=hab.scenes_dir)
+    chosen = [e for e in dataset.episodes if difficulty == "all" or difficulty_of(e.info, split) == difficulty]
+    return chosen if limit is None else chosen[:limit]
+
+
+def eval_env_fns(env_cfg, episodes: list, num_envs: int, seed: int, *, detector_cfg=None, split: str | None = None) -> list:
+    """Env i plays ``episodes[i::k]`` in order (``rfsg.eval.runner``'s shares), loading only their scenes."""
+    split = split or env_cfg.split
+    k = max(1, min(num_envs, len(episodes)))
+    fns = []
+    for i in range(k):
+        share = episodes[i::k]
+        scenes = sorted({e.content_scene or e.scene for e in share})
+        fns.append(functools.partial(make_env, env_cfg, seed=seed + i, split=split, content_scenes=scenes,
+                                     detector_cfg=detector_cfg, episodes=share))
+    return fns
+
+
+def make_eval_vector_env(env_cfg, episodes: list, num_envs: int, seed: int = 0, *, detector_cfg=None):
+    """The habitat counterpart of ``rfsg.eval.evaluate.make_eval_envs``: one process per env."""
+    from gymnasium.vector import AsyncVectorEnv, AutoresetMode
+
+    fns = eval_env_fns(env_cfg, episodes, num_envs, seed, detector_cfg=detector_cfg)
+    return AsyncVectorEnv(fns, context="forkserver", autoreset_mode=AutoresetMode.SAME_STEP, daemon=True)

@@ -80,6 +80,10 @@ def habitat_settings(env_cfg, *, split: str, seed: int, content_scenes: list[str
     values: dict[str, Any] = {
         "habitat.seed": int(seed),
         "habitat.environment.max_episode_steps": int(env_cfg.max_steps),
+        # training draws episodes shuffled, scene by scene (official: 50000 steps per scene); any other
+        # split plays them in file order so every evaluation sees the same sequence
+        "habitat.environment.iterator_options.shuffle": split == "train",
+        "habitat.environment.iterator_options.max_scene_repeat_steps": int(hab.max_scene_repeat_steps),
         "habitat.simulator.forward_step_size": float(env_cfg.forward_step),
         "habitat.simulator.turn_angle": _number(env_cfg.turn_angle),
         "habitat.simulator.habitat_sim_v0.allow_sliding": bool(hab.allow_sliding),

@@ -132,3 +132,40 @@ def test_scenes_of_split_and_env_fns(tmp_path):
     assert [f.keywords["seed"] for f in fns] == [100, 101]
     with pytest.raises(ConfigError, match="episode file .* not found"):
         scenes_of_split(env, "val_hard")
+
+
+def test_iterator_order_by_split():
+    train = habitat_settings(env_config("gibson.yaml"), split="train", seed=0, environ={}).values
+    test = habitat_settings(env_config("gibson_eval.yaml"), split="test", seed=0, environ={}).values
+    assert train["habitat.environment.iterator_options.shuffle"] is True
+    assert test["habitat.environment.iterator_options.shuffle"] is False
+    assert train["habitat.environment.iterator_options.max_scene_repeat_steps"] == 50000
+
+
+def test_eval_episodes_and_env_shares(tmp_path):
+    from rfsg.envs.habitat.adapter import select_episodes
+    from rfsg.envs.habitat.factory import eval_env_fns, eval_episodes
+
+    env = env_config("hm3d_eval.yaml")
+    env.habitat = dataclasses.replace(env.habitat, data_path=str(tmp_path / "{split}" / "{split}.json.gz"),
+                                      scenes_dir="/scenes")
+    _write(tmp_path / "val_easy" / "val_easy.json.gz", [])
+    for name in ("00800-TEEsavR23oF", "00801-abc"):
+        eps = [dict(_episode(i, name), scene_id=f"hm3d/val/{name}/{name[6:]}.basis.glb",
+                    goals=[{"position": [1, 0, 1], "radius": 1.0, "views": []}]) for i in range(3)]
+        _write(tmp_path / "val_easy" / "content" / f"{name}.json.gz", eps)
+    episodes = eval_episodes(env, "val_easy")
+    assert len(episodes) == 6 and episodes[0].scene_id == "/scenes/hm3d/val/00800-TEEsavR23oF/TEEsavR23oF.basis.glb"
+    assert eval_episodes(env, "val_easy", difficulty="easy", limit=4) == episodes[:4]
+    assert eval_episodes(env, "val_easy", difficulty="hard") == []
+    fns = eval_env_fns(env, episodes, num_envs=4, seed=7)
+    assert [len(f.keywords["episodes"]) for f in fns] == [2, 2, 1, 1]
+    assert fns[0].keywords["content_scenes"] == ["00800-TEEsavR23oF", "00801-abc"]  # content/ file names
+    assert fns[2].keywords["content_scenes"] == ["00800-TEEsavR23oF"] and fns[3].keywords["content_scenes"] == ["00801-abc"]
+    assert fns[3].keywords["seed"] == 10
+    # what the simulator loaded, in another order: the env plays the requested ones in the requested order
+    share = fns[1].keywords["episodes"]
+    loaded = list(reversed(episodes))
+    assert select_episodes(loaded, share) == [loaded[-2], loaded[0]]  # ids repeat across scenes: keyed by both
+    with pytest.raises(KeyError, match="not in the loaded habitat dataset"):
+        select_episodes(loaded[:1], share)
