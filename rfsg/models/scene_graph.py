@@ -249,6 +249,10 @@ class SceneGraph(nn.Module):
         return nodes
 
     def step(self, obs: dict[str, torch.Tensor], mem: dict[str, torch.Tensor], masks: torch.Tensor):
+        missing = [k for k in ("detections", "num_detections") if k not in obs]
+        if missing:
+            raise KeyError(f"the scene graph needs the observation keys {missing} (the env's detector output, "
+                           f"see docs/architecture.md); set model.scene_graph=false to run without them")
         start = masks.view(-1) < 0.5
         goal_nodes = self._goal_nodes(obs["imagegoal"], start)
         image = self.node_encoder(obs["rgb"]).float()

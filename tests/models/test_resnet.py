@@ -47,3 +47,30 @@ def test_running_mean_and_var_merges_batches_and_freezes_in_eval():
     before = norm._mean.clone()
     norm(torch.randn(3, 3, 5, 5) + 10)
     assert torch.equal(norm._mean, before)
+
+
+def _ddp_worker(rank, world, init_file, batches, out):
+    torch.distributed.init_process_group("gloo", init_method=f"file://{init_file}", rank=rank, world_size=world)
+    norm = RunningMeanAndVar(3).train()
+    norm(batches[rank])
+    out[rank] = torch.cat([norm._mean.view(-1), norm._var.view(-1), norm._count.view(1)])
+    torch.distributed.destroy_process_group()
+
+
+def test_running_mean_and_var_is_all_reduced_across_workers(tmp_path):
+    """Two gloo workers with equal batch sizes end with the statistics of the two batches together."""
+    mp = torch.multiprocessing.get_context("fork")  # fast; workers run single-threaded (conftest)
+    batches = [torch.randn(4, 3, 5, 5), torch.randn(4, 3, 5, 5) * 3 + 2]
+    with mp.Manager() as manager:
+        out = manager.dict()
+        procs = [mp.Process(target=_ddp_worker, args=(r, 2, tmp_path / "init", batches, out)) for r in range(2)]
+        for p in procs:
+            p.start()
+        for p in procs:
+            p.join(60)
+        assert all(p.exitcode == 0 for p in procs)
+        results = [out[0], out[1]]
+    both = torch.cat(batches)
+    expected = torch.cat([both.mean((0, 2, 3)), both.var((0, 2, 3), unbiased=False), torch.tensor([8.0])])
+    for r in results:
+        torch.testing.assert_close(r, expected, atol=1e-5, rtol=1e-5)

@@ -152,3 +152,11 @@ def test_gradients_reach_instance_mlp_and_gcn_but_not_the_frozen_encoder():
     assert sg.instance.mlp[0].weight.grad.abs().sum() > 0
     assert all(layer.weight.grad.abs().sum() > 0 for layer in sg.gcn.layers)
     assert all(p.grad is None for p in sg.node_encoder.parameters())
+
+
+def test_missing_detections_name_the_key():
+    policy = build_policy(make_cfg("rfsg", 64), device="cpu").eval()
+    obs = random_obs((1,), 64, torch.Generator().manual_seed(0))
+    del obs["detections"]
+    with pytest.raises(KeyError, match="detections"):
+        policy.act(obs, policy.initial_state(1, "cpu"), torch.zeros(1, 1, dtype=torch.long), torch.zeros(1, 1))
