@@ -81,6 +81,7 @@ def settings_of(cfg: Config) -> dict:
         "forward_step": e.forward_step,
         "resolution": e.resolution,
         "hfov": e.hfov,
+        **({"allow_sliding": e.habitat.allow_sliding} if e.backend == "habitat" else {}),
         "detector": cfg.detector.kind,
         "deterministic": cfg.eval.deterministic,
         "seed": cfg.seed,
@@ -92,6 +93,10 @@ def select_episodes(cfg: Config) -> list:
     each difficulty, in file order."""
     from rfsg.envs.episodes import episode_set_path, load_episodes
 
+    if cfg.env.backend == "habitat":  # Gibson/HM3D episode files (docs/habitat.md)
+        from rfsg.envs.habitat.factory import eval_episodes
+
+        return eval_episodes(run_config(cfg).env, cfg.eval.split, cfg.eval.difficulty, cfg.eval.episodes)
     wanted = DIFFICULTIES if cfg.eval.difficulty == "all" else (cfg.eval.difficulty,)
     chosen = []
     for d in wanted:
@@ -115,6 +120,10 @@ def make_eval_envs(cfg: Config, episodes: list):
     from rfsg.envs.imagenav import ImageNavEnv
 
     env_cfg = run_config(cfg).env
+    if env_cfg.backend == "habitat":
+        from rfsg.envs.habitat.factory import make_eval_vector_env
+
+        return make_eval_vector_env(env_cfg, episodes, cfg.eval.num_envs, cfg.seed, detector_cfg=cfg.detector)
     k = max(1, min(cfg.eval.num_envs, len(episodes)))
     fns = [functools.partial(ImageNavEnv, config=env_cfg, episodes=episodes[i::k]) for i in range(k)]
     return gym.vector.AsyncVectorEnv(fns, context="forkserver", autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)

@@ -169,3 +169,14 @@ def test_eval_episodes_and_env_shares(tmp_path):
     assert select_episodes(loaded, share) == [loaded[-2], loaded[0]]  # ids repeat across scenes: keyed by both
     with pytest.raises(KeyError, match="not in the loaded habitat dataset"):
         select_episodes(loaded[:1], share)
+
+
+def test_rfsg_eval_takes_the_habitat_backend(tmp_path):
+    from rfsg.eval.evaluate import select_episodes, settings_of
+
+    _write(tmp_path / "val" / "val.json.gz", [_episode(i, s) for i, s in enumerate(["Cantwell", "Denmark", "Cantwell"])])
+    cfg = load_config(CONFIGS / "gibson_eval.yaml", [f"env.habitat.data_path={tmp_path}/{{split}}/{{split}}.json.gz"])
+    episodes = select_episodes(cfg)
+    assert [(e.scene, e.episode_id) for e in episodes] == [("Cantwell", "0"), ("Denmark", "1"), ("Cantwell", "2")]
+    s = settings_of(cfg)
+    assert s["allow_sliding"] is True and s["backend"] == "habitat" and s["success_distance"] == 1.0
