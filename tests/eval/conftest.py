@@ -17,3 +17,12 @@ def random_checkpoint(tmp_path_factory):
     atomic_save({"format": FORMAT, "model": policy.state_dict(), "config": config_to_dict(cfg), "optimizer": {},
                  "counters": {}, "rng": {}, "git_revision": "test"}, path)
     return path
+
+
+@pytest.fixture(autouse=True)
+def one_torch_thread():
+    """Batch-1 policy steps are fastest on one thread, and the CI machine is shared."""
+    n = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(n)
