@@ -36,15 +36,24 @@ def import_miniworld():
     try:
         import miniworld
         import miniworld.miniworld  # noqa: F401
-    except ImportError as e:
-        raise RendererUnavailable(_MISSING_GL.format(err=e)) from e
-    except Exception as e:  # pyglet's NoSuchConfigException / NoSuchDisplayException are plain Exceptions
-        if type(e).__name__ in ("NoSuchConfigException", "NoSuchDisplayException", "EGLException"):
-            raise RendererUnavailable(_MISSING_GL.format(err=f"{type(e).__name__}: {e}") + _NO_CONFIG) from e
-        raise
+    except Exception as e:
+        err = renderer_error(e)
+        if err is None:
+            raise
+        raise err from e
     _install_fast_texture_loader(miniworld.opengl.Texture)
     _miniworld = miniworld
     return miniworld
+
+
+def renderer_error(e: BaseException) -> RendererUnavailable | None:
+    """The RendererUnavailable for an exception raised while importing MiniWorld, or None if unrelated."""
+    if isinstance(e, ImportError) and "not found" in str(e):  # pyglet: 'Library "EGL" not found.'
+        return RendererUnavailable(_MISSING_GL.format(err=e))
+    # pyglet's NoSuchConfigException / NoSuchDisplayException are plain Exceptions.
+    if type(e).__name__ in ("NoSuchConfigException", "NoSuchDisplayException", "EGLException"):
+        return RendererUnavailable(_MISSING_GL.format(err=f"{type(e).__name__}: {e}") + _NO_CONFIG)
+    return None
 
 
 class _GLTexture:

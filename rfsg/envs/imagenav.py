@@ -2,8 +2,9 @@
 
 Observations: ``rgb`` and ``imagegoal`` (uint8 H x W x 3), ``detections`` (float32 K x 6) and
 ``num_detections`` (int64 (1,)). Actions in Habitat numbering: 0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT,
-3 TURN_RIGHT, 4 MOVE_BACKWARD (``num_actions=4`` drops the last). Only one env per process: MiniWorld
-compiles every scene into display list 1, so a second env in the same process overwrites the first.
+3 TURN_RIGHT, 4 MOVE_BACKWARD (``num_actions=4`` drops the last). MiniWorld compiles every scene
+into display list 1, shared by all envs of a process; an env recompiles it (5 ms) when another env
+has overwritten it, so several envs in one process are correct but slow: use one per process.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from rfsg.envs.config import EnvConfig
 from rfsg.envs.detections import IdPass, apply_noise, pack
 from rfsg.envs.episodes import Episode, load_episodes, sample_episode, scene_indices
 from rfsg.envs.geodesic import FreeSpace
-from rfsg.envs.scenes import DOOR_HEIGHT, WALL_HEIGHT, Scene, get_scene, make_scene
+from rfsg.envs.scenes import CLASSES, DOOR_HEIGHT, WALL_HEIGHT, Scene, get_scene, make_scene
 
 import_miniworld()
 from miniworld.entity import Agent, Box, MeshEnt  # noqa: E402
@@ -110,7 +111,8 @@ class ImageNavEnv(MiniWorldEnv):
         self.observation_space = spaces.Dict({
             "rgb": img,
             "imagegoal": img,
-            "detections": spaces.Box(-np.inf, np.inf, (cfg.max_detections, 6), np.float32),
+            "detections": spaces.Box(0.0, np.tile(np.array([1, 1, 1, 1, 1, len(CLASSES) - 1], np.float32), (cfg.max_detections, 1)),
+                                     (cfg.max_detections, 6), np.float32),
             "num_detections": spaces.Box(0, cfg.max_detections, (1,), np.int64),
         })
         with contextlib.redirect_stdout(io.StringIO()):
@@ -273,6 +275,17 @@ class ImageNavEnv(MiniWorldEnv):
     def render(self):
         return self.render_obs()
 
+    _list_owner = None  # the env whose scene is in MiniWorld's display list 1 (shared by all contexts of a process)
+
+    def _render_static(self):
+        super()._render_static()
+        ImageNavEnv._list_owner = self
+
+    def render_obs(self, frame_buffer=None):
+        if ImageNavEnv._list_owner is not self:  # another env in this process compiled its scene over ours
+            self._render_static()
+        return super().render_obs(frame_buffer)
+
     # --------------------------------------------------------------- helpers
     def _angle(self) -> float:
         return task.heading_error(self.agent.dir, self._goal_dir)
@@ -289,7 +302,7 @@ class ImageNavEnv(MiniWorldEnv):
             rows = apply_noise(rows, self._noise_rng, jitter=cfg.det_box_jitter, miss_rate=cfg.det_miss_rate,
                                false_positives=cfg.det_false_positives, confidence_noise=cfg.det_confidence_noise)
         det, n = pack(rows, cfg.max_detections)
-        return {"rgb": self.render_obs(), "imagegoal": self._goal_image, "detections": det, "num_detections": n}
+        return {"rgb": self.render_obs(), "imagegoal": self._goal_image.copy(), "detections": det, "num_detections": n}
 
     @property
     def scene(self) -> Scene:

@@ -216,6 +216,7 @@ def get_scene(scene_id: str) -> Scene:
 @lru_cache(maxsize=64)
 def make_scene(split: str, index: int) -> Scene:
     """Build scene ``index`` of ``split`` (deterministic)."""
+    check_split(split)
     layout = LAYOUTS[split]
     rng = np.random.default_rng(scene_seed(split, index))
     n_rooms = int(rng.integers(layout.rooms[0], layout.rooms[1] + 1))  # first draw: see num_rooms()
