@@ -1,0 +1,74 @@
+"""The scene graph runs on a real env with both detectors, and the detections it gets matter."""
+
+import numpy as np
+import pytest
+import torch
+
+from rfsg.config import load_config
+from rfsg.detect import wrap_env
+from rfsg.models import build_policy
+
+K = 16
+
+
+def run_policy(env, steps=6):
+    """Step ``env`` with the policy's actions; return the values and those with detections zeroed."""
+    cfg = load_config(None, ["env.resolution=64", "env.num_actions=5", "device=cpu", "model.scene_graph=true",
+                             f"env.max_detections={K}"])
+    torch.manual_seed(0)
+    policy = build_policy(cfg, device="cpu").eval()
+    state = policy.initial_state(1, "cpu")
+    blind_state = policy.initial_state(1, "cpu")
+    prev, masks = torch.zeros(1, 1, dtype=torch.long), torch.zeros(1, 1)
+    obs, _ = env.reset(seed=3)
+    values, blind, seen = [], [], 0
+    for _ in range(steps):
+        batch = {k: torch.from_numpy(np.asarray(v))[None] for k, v in obs.items()}
+        seen += int(batch["num_detections"].sum())
+        no_det = {**batch, "detections": torch.zeros_like(batch["detections"]),
+                  "num_detections": torch.zeros_like(batch["num_detections"])}
+        with torch.no_grad():
+            value, action, _, state = policy.act(batch, state, prev, masks, deterministic=True)
+            blind_value, _, _, blind_state = policy.act(no_det, blind_state, prev, masks, deterministic=True)
+        values.append(float(value))
+        blind.append(float(blind_value))
+        prev, masks = action, torch.ones(1, 1)
+        obs, *_ = env.step(int(action) if int(action) != 0 else 2)  # keep walking
+    return np.array(values), np.array(blind), seen
+
+
+def imagenav(**kw):
+    from rfsg.envs.imagenav import ImageNavEnv
+
+    return ImageNavEnv(split="train", resolution=64, max_detections=K, **kw)
+
+
+def test_scene_graph_with_the_simulator_detector():
+    cfg = load_config(None, ["detector.kind=simulator"]).detector
+    env = wrap_env(imagenav(), cfg)
+    try:
+        values, blind, seen = run_policy(env)
+    finally:
+        env.close()
+    assert seen > 0 and np.isfinite(values).all()
+    assert np.abs(values - blind).max() > 0, "the detections should reach the value through the scene graph"
+
+
+@pytest.mark.yolo
+def test_scene_graph_with_the_yolo_detector(tmp_path):
+    pytest.importorskip("ultralytics", reason="needs the yolo extra (make install-yolo builds .venv-yolo)")
+    from tests.detect.test_yolo import random_yolo
+
+    weights = random_yolo(tmp_path / "m.pt", nc=11, imgsz=64)
+    cfg = load_config(None, ["detector.kind=yolo", f"detector.weights={weights}", "detector.conf_threshold=0.05"])
+    env = wrap_env(imagenav(detections=False), cfg.detector)
+    try:
+        obs, _ = env.reset(seed=3)
+        boxes, counts = env.detector(obs["rgb"][None])
+        np.testing.assert_array_equal(obs["detections"], boxes[0])
+        assert obs["num_detections"].tolist() == [counts[0]] and obs["detections"].shape == (K, 6)
+        values, blind, seen = run_policy(env)
+    finally:
+        env.close()
+    assert seen > 0 and np.isfinite(values).all()
+    assert np.abs(values - blind).max() > 0
