@@ -1,9 +1,69 @@
-"""Command-line subcommands of this subpackage. Keep imports of heavy modules inside the handlers."""
+"""``rfsg bench model`` (the paper's runtime table, ``rfsg.models.runtime``) and ``rfsg export --onnx``."""
+
+from __future__ import annotations
 
 
 def register(sub) -> None:
-    """Add this subpackage's subcommands to the top-level ``rfsg`` parser."""
+    p = sub.add_parser("export", help="export a trained policy's per-step network (ONNX) for onnxruntime")
+    p.add_argument("--onnx", action="store_true", help="write ONNX (the only format so far)")
+    p.add_argument("--checkpoint", required=True, help="training checkpoint (.pt) to export")
+    p.add_argument("--out", required=True, help="step graph path (.onnx); the goal encoder goes to <stem>.goal.onnx")
+    p.add_argument("--check", action="store_true", help="run 20 steps in torch and onnxruntime and print the max abs difference")
+    p.set_defaults(func=_export)
 
 
 def register_bench(bench_sub) -> None:
-    """Add this subpackage's ``rfsg bench <name>`` benchmarks."""
+    p = bench_sub.add_parser("model", help="the paper's runtime table: ms/step per component, CPU 1 / all threads, GPU")
+    p.add_argument("--json", metavar="PATH", help="also write the records (one per row x column x backend) as JSON")
+    p.add_argument("--threads", type=int, nargs="+", default=None, help="CPU thread counts (default: 1 and all cores)")
+    p.add_argument("--resolution", type=int, default=128)
+    p.add_argument("--backends", default="reference,fast,onnx",
+                   help="comma-separated: reference, fast, onnx, compile (slow to build), bf16")
+    p.add_argument("--rounds", type=int, default=5, help="interleaved rounds over all cells")
+    p.add_argument("--iters", type=int, default=20, help="batch-1 calls per cell per round")
+    p.add_argument("--iters16", type=int, default=2, help="batch-16 calls per cell per round")
+    p.add_argument("--episode", type=int, default=100, help="steps per episode (a new goal is encoded at each start)")
+    p.add_argument("--no-gpu", action="store_true", help="skip the CUDA column even when a GPU is present")
+    p.set_defaults(func=_bench_model)
+
+
+def _export(args) -> int:
+    import sys
+
+    if not args.onnx:
+        print("rfsg export: choose a format; --onnx is the only one", file=sys.stderr)
+        return 2
+    from rfsg.models.export import export_checkpoint
+
+    step, goal = export_checkpoint(args.checkpoint, args.out)
+    print(f"wrote {step} (step) and {goal} (goal encoder)")
+    if args.check:
+        from rfsg.models.export import parity_check
+        from rfsg.rl.checkpoint import load_policy
+
+        policy, _ = load_policy(args.checkpoint, "cpu")
+        print(f"max abs difference torch vs onnxruntime over 20 steps: {parity_check(policy, step, steps=20):.2e}")
+    return 0
+
+
+def _bench_model(args) -> int:
+    import json
+
+    from rfsg.config import ConfigError
+    from rfsg.models.runtime import BACKENDS, format_table, run
+
+    backends = tuple(b.strip() for b in args.backends.split(",") if b.strip())
+    bad = [b for b in backends if b not in BACKENDS]
+    if bad:
+        raise ConfigError(f"--backends: unknown {bad}; choose from {list(BACKENDS)}")
+    result = run(args.threads, args.resolution, backends, args.rounds, args.iters, args.iters16, args.episode,
+                 gpu=not args.no_gpu)
+    m = result["machine"]
+    print(f"machine: {m['cpu']}, {m['cores']} cores, torch {m['torch']}, onnxruntime {m.get('onnxruntime', 'n/a')}, "
+          f"GPU {m.get('gpu', 'none')}, load {m['load_avg_1m']:.1f}; {args.resolution} px, random weights")
+    print(format_table(result["records"]))
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(result, f, indent=1)
+        print(f"wrote {args.json}")
+    return 0

@@ -1,0 +1,253 @@
+"""Inference fast path of the policy: the goal side of every fusion is computed once per episode.
+
+Eq. 1 fuses ``Y_i = W1_i(g_i) * u_i + W2_i(g_i) . g_i``: both weight maps, the whole goal stream
+``g_1..g_4``, the goal gate ``Conv(F_goal)`` of Eq. 16 and the goal's scene-graph node depend on the
+goal image alone, which is fixed for an episode. ``GoalEncoder`` computes them (the *goal cache*);
+``StepCore`` runs what changes every step (the observation stream, the fusion products, the scene
+graph, the GRU and the heads) from that cache. The arithmetic is the reference path's, op for op,
+so fp32 outputs match ``RFSGPolicy.act`` to rounding.
+
+``FastPolicy`` keeps the cache in the recurrent state (``goal_*`` keys, batch-first like the rest)
+and re-encodes the goal of an environment where its episode starts (``masks == 0``) or where its
+goal image differs from the cached one (a cheap byte comparison), so it needs nothing beyond the
+policy contract of docs/architecture.md. Both modules take plain tensors, which is what
+``rfsg.models.export`` turns into ONNX graphs.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import torch
+from torch import nn
+from torch.distributions import Categorical
+
+from rfsg.models.encoder import images_to_float
+from rfsg.models.policy import RFSGPolicy
+from rfsg.models.scene_graph import IMAGE_FEATURE_DIM
+
+STEP_INPUTS = ("rgb", "detections", "num_detections", "prev_actions", "masks")
+STEP_OUTPUTS = ("logits", "value")
+
+
+def goal_cache_names(policy: RFSGPolicy) -> tuple[str, ...]:
+    """The goal-cache tensors of ``policy``, in the order ``GoalEncoder`` returns them."""
+    enc = policy.encoder
+    names = []
+    for i, fusion in enumerate(enc.fusions):
+        if fusion.weight1 is not None:
+            names.append(f"goal_w1_{i}")
+        names.append(f"goal_t2_{i}")
+    if enc.scene_graph is not None:
+        names += ["goal_gate", "goal_node"]
+        if enc.goal_residual is not None:
+            names.append("goal_residual")
+    return tuple(names)
+
+
+def graph_state_names(policy: RFSGPolicy) -> tuple[str, ...]:
+    return ("rnn",) + (() if policy.encoder.scene_graph is None else ("graph_nodes", "graph_valid", "graph_adj"))
+
+
+class GoalEncoder(nn.Module):
+    """uint8 goal images (B, H, W, 3) -> the goal cache (``goal_cache_names`` order)."""
+
+    def __init__(self, policy: RFSGPolicy):
+        super().__init__()
+        self.policy = policy
+
+    def forward(self, imagegoal: torch.Tensor) -> tuple[torch.Tensor, ...]:
+        enc = self.policy.encoder
+        norm = enc.normalizer
+        x = images_to_float(imagegoal, enc.resolution, "imagegoal")
+        g = enc.goal.stem((x - norm._mean[:, 3:]) * torch.rsqrt(norm._var[:, 3:].clamp_min(1e-2)))
+        out = []
+        for stage, fusion in zip(enc.goal.stages, enc.fusions):
+            g = stage(g)
+            if fusion.weight1 is not None:
+                out.append(fusion.weight1(g if fusion.focus is None else fusion.focus(g)))
+            out.append(g if fusion.term2 is None else fusion.term2(g))
+        if enc.scene_graph is not None:
+            out.append(enc.goal_gate(g).flatten(1))
+            # The env gives no detections for the goal image: its instance part is zeros (SceneGraph._goal_nodes).
+            image = enc.scene_graph.node_encoder(imagegoal).float()
+            out.append(torch.cat([image, image.new_zeros(image.shape[0], enc.scene_graph.node_dim - IMAGE_FEATURE_DIM)], 1))
+            if enc.goal_residual is not None:
+                out.append(enc.goal_residual(g))
+        return tuple(out)
+
+
+class StepCore(nn.Module):
+    """One step from the goal cache: ``(*STEP_INPUTS, *state, *goal cache)`` -> ``(logits, value, *new state)``,
+    with the state in ``graph_state_names`` order."""
+
+    def __init__(self, policy: RFSGPolicy):
+        super().__init__()
+        self.policy = policy
+        self.state_names = graph_state_names(policy)
+        self.cache_names = goal_cache_names(policy)
+
+    def forward(self, rgb, detections, num_detections, prev_actions, masks, *tensors):
+        p, enc = self.policy, self.policy.encoder
+        k = len(self.state_names)
+        state = dict(zip(self.state_names, tensors[:k]))
+        cache = dict(zip(self.cache_names, tensors[k:]))
+        norm = enc.normalizer
+        x = images_to_float(rgb, enc.resolution, "rgb")
+        u = enc.obs.stem((x - norm._mean[:, :3]) * torch.rsqrt(norm._var[:, :3].clamp_min(1e-2)))
+        for i, stage in enumerate(enc.obs.stages):
+            u = stage(u)
+            w1 = cache.get(f"goal_w1_{i}")
+            u = (u if w1 is None else w1 * u) + cache[f"goal_t2_{i}"]
+        new_graph = ()
+        if enc.scene_graph is not None:
+            h_graph, mem = self._graph(rgb, detections, num_detections, masks, state, cache["goal_node"])
+            f_env = (cache["goal_gate"] * h_graph)[:, :, None, None].expand(-1, -1, *u.shape[2:])  # Eq. 16
+            if "goal_residual" in cache:
+                f_env = f_env + cache["goal_residual"]
+            u = torch.cat([u, f_env], dim=1)
+            new_graph = (mem["graph_nodes"], mem["graph_valid"], mem["graph_adj"])
+        visual = enc.visual_fc(enc.compression(u))
+        prev = p.prev_action_embedding((prev_actions.view(-1) + 1) * masks.view(-1).long())
+        out, rnn = p.core.step(torch.cat([visual, prev], dim=-1), state["rnn"], masks)
+        return (p.actor(out), p.critic(out), rnn, *new_graph)
+
+    def _graph(self, rgb, detections, num_detections, masks, state, goal_node):
+        """SceneGraph.step with the goal node taken from the cache."""
+        sg = self.policy.encoder.scene_graph
+        start = masks.view(-1) < 0.5
+        image = sg.node_encoder(rgb).float()
+        with torch.autocast(rgb.device.type, enabled=False):
+            obs_node = torch.cat([image, sg.instance(detections, num_detections)], dim=-1)
+            mem = sg.memory.reset({k: v for k, v in state.items() if k != "rnn"}, masks)
+            mem = sg.memory.insert(mem, goal_node.float(), start)
+            mem = sg.memory.insert(mem, obs_node, torch.ones_like(start))
+            return sg.gcn(mem["graph_nodes"], mem["graph_adj"], mem["graph_valid"]), mem
+
+
+class CachedGoalPolicy:
+    """The policy API (``initial_state``, ``act``, ``get_value``) over an encode-goal / step pair.
+
+    Subclasses provide ``_encode_goal(imagegoal) -> tuple`` and ``_run_step(tensors) -> tuple`` on
+    torch tensors; this class keeps the goal cache (and the goal image it came from) in the state.
+    """
+
+    state_names: tuple[str, ...]
+    cache_names: tuple[str, ...]
+    template: dict[str, torch.Tensor]  # batch-1 zeros of every cache tensor
+
+    def _encode_goal(self, imagegoal):
+        raise NotImplementedError
+
+    def _run_step(self, tensors):
+        raise NotImplementedError
+
+    def initial_state(self, batch_size: int, device) -> dict[str, torch.Tensor]:
+        state = self.base_initial_state(batch_size, device)
+        for name, t in self.template.items():
+            state[name] = t.to(device).expand(batch_size, *t.shape[1:]).clone()
+        return state
+
+    def _refresh_goal(self, imagegoal, state, masks):
+        cached = state.get("goal_image")
+        stale = masks.view(-1) < 0.5
+        if cached is None or cached.shape != imagegoal.shape:
+            stale = torch.ones_like(stale)
+            cached = torch.zeros_like(imagegoal)
+        else:
+            stale = stale | (cached != imagegoal).flatten(1).any(1)
+        cache = {k: state[k] for k in self.cache_names}
+        idx = stale.nonzero().view(-1)
+        if idx.numel():
+            fresh = self._encode_goal(imagegoal if idx.numel() == imagegoal.shape[0] else imagegoal[idx])
+            for k, v in zip(self.cache_names, fresh):
+                cache[k] = v if idx.numel() == imagegoal.shape[0] else cache[k].index_copy(0, idx, v.to(cache[k].dtype))
+            cached = imagegoal.clone() if idx.numel() == imagegoal.shape[0] else cached.index_copy(0, idx, imagegoal[idx])
+        return cache, cached
+
+    def forward_step(self, obs, state, prev_actions, masks):
+        """-> (logits, value, new_state)."""
+        cache, goal_image = self._refresh_goal(obs["imagegoal"], state, masks)
+        tensors = [obs["rgb"], obs["detections"], obs["num_detections"], prev_actions, masks]
+        tensors += [state[k] for k in self.state_names] + [cache[k] for k in self.cache_names]
+        logits, value, *new = self._run_step(tensors)
+        return logits, value, {**dict(zip(self.state_names, new)), **cache, "goal_image": goal_image}
+
+    def act(self, obs, state, prev_actions, masks, deterministic: bool = False):
+        """-> (value (B, 1), action (B, 1), log_prob (B, 1), new_state), as ``RFSGPolicy.act``."""
+        logits, value, new_state = self.forward_step(obs, state, prev_actions, masks)
+        dist = Categorical(logits=logits.float())
+        action = dist.probs.argmax(-1) if deterministic else dist.sample()
+        return value, action.unsqueeze(-1), dist.log_prob(action).unsqueeze(-1), new_state
+
+    def get_value(self, obs, state, prev_actions, masks) -> torch.Tensor:
+        return self.forward_step(obs, state, prev_actions, masks)[1]
+
+
+class FastPolicy(CachedGoalPolicy):
+    """Torch fast path for inference (eval mode, ``torch.inference_mode``).
+
+    ``channels_last``: NHWC convolutions. ``bf16``: CPU/GPU autocast to bfloat16 for the networks
+    (the graph memory stays float32; outputs then differ from fp32 by ~1e-2 relative). ``compile``:
+    ``torch.compile`` the step (and goal encoder); on a compile error it warns and stays eager.
+    """
+
+    def __init__(self, policy: RFSGPolicy, *, channels_last: bool = False, bf16: bool = False,
+                 compile: bool = False, freezing: bool = True):
+        self.policy = policy.eval()
+        self.goal_encoder, self.step_core = GoalEncoder(policy).eval(), StepCore(policy).eval()
+        self.state_names, self.cache_names = self.step_core.state_names, self.step_core.cache_names
+        self.channels_last, self.bf16 = channels_last, bf16
+        if channels_last:
+            policy.to(memory_format=torch.channels_last)
+        device = next(policy.parameters()).device
+        self.device = device
+        res = policy.encoder.resolution
+        with torch.inference_mode():
+            zero = self._encode_eager(torch.zeros(1, res, res, 3, dtype=torch.uint8, device=device))
+        self.template = {k: torch.zeros_like(v) for k, v in zip(self.cache_names, zero)}
+        self.template["goal_image"] = torch.zeros(1, res, res, 3, dtype=torch.uint8, device=device)
+        self._goal_fn, self._step_fn = self.goal_encoder, self.step_core
+        self.compiled = False
+        if compile:
+            self._try_compile(freezing)
+
+    def base_initial_state(self, batch_size, device):
+        return self.policy.initial_state(batch_size, device)
+
+    def _autocast(self):
+        return torch.autocast(self.device.type, dtype=torch.bfloat16, enabled=self.bf16)
+
+    def _encode_eager(self, imagegoal):
+        with self._autocast():
+            return self.goal_encoder(imagegoal)
+
+    def _encode_goal(self, imagegoal):
+        with torch.inference_mode(), self._autocast():
+            return tuple(t.float() for t in self._goal_fn(imagegoal))
+
+    def _run_step(self, tensors):
+        with torch.inference_mode(), self._autocast():
+            return tuple(t.float() for t in self._step_fn(*tensors))
+
+    def _try_compile(self, freezing: bool) -> None:
+        """Compile both modules and run them once; any failure (e.g. the torch 2.13 freezing bug) -> eager."""
+        import torch._inductor.config as inductor_config
+
+        inductor_config.freezing = freezing
+        goal_fn, step_fn = torch.compile(self.goal_encoder, dynamic=False), torch.compile(self.step_core, dynamic=False)
+        res = self.policy.encoder.resolution
+        state = self.initial_state(1, self.device)
+        obs = {"rgb": torch.zeros(1, res, res, 3, dtype=torch.uint8, device=self.device),
+               "imagegoal": torch.zeros(1, res, res, 3, dtype=torch.uint8, device=self.device),
+               "detections": torch.zeros(1, 1, 6, device=self.device),
+               "num_detections": torch.zeros(1, 1, dtype=torch.long, device=self.device)}
+        try:
+            self._goal_fn, self._step_fn = goal_fn, step_fn
+            self.act(obs, state, torch.zeros(1, 1, dtype=torch.long, device=self.device),
+                     torch.zeros(1, 1, device=self.device))
+            self.compiled = True
+        except Exception as e:  # inductor errors have no common base class
+            warnings.warn(f"torch.compile failed ({type(e).__name__}: {str(e)[:200]}); using the eager fast path. "
+                          f"freezing=False avoids the known torch 2.13 freezing bug.", RuntimeWarning)
+            self._goal_fn, self._step_fn = self.goal_encoder, self.step_core
