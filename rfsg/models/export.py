@@ -107,10 +107,13 @@ def export_checkpoint(checkpoint: str | Path, out: str | Path) -> tuple[Path, Pa
 class OnnxPolicy(CachedGoalPolicy):
     """onnxruntime runner with ``initial_state`` / ``act`` / ``get_value`` on torch tensors (CPU).
 
-    ``threads``: onnxruntime intra-op threads (None = its default, all cores).
+    ``threads``: onnxruntime threads (None = its default, all cores). ``parallel``: run independent
+    branches of the graph (the observation stream and the node encoder) at once, one thread each,
+    instead of splitting every operator over the threads.
     """
 
-    def __init__(self, path: str | Path, threads: int | None = None, providers: list[str] | None = None):
+    def __init__(self, path: str | Path, threads: int | None = None, providers: list[str] | None = None,
+                 parallel: bool = False):
         import onnxruntime as ort
 
         path = Path(path)
@@ -119,9 +122,15 @@ class OnnxPolicy(CachedGoalPolicy):
                 raise FileNotFoundError(f"ONNX file not found: {p}; make both files with "
                                         f"`rfsg export --onnx --checkpoint C --out {path}`")
         opts = ort.SessionOptions()
-        opts.inter_op_num_threads = 1
-        if threads:
-            opts.intra_op_num_threads = threads
+        if parallel:
+            opts.execution_mode = ort.ExecutionMode.ORT_PARALLEL
+            opts.intra_op_num_threads = 1
+            if threads:
+                opts.inter_op_num_threads = threads
+        else:
+            opts.inter_op_num_threads = 1
+            if threads:
+                opts.intra_op_num_threads = threads
         providers = providers or ["CPUExecutionProvider"]
         self.step_session = ort.InferenceSession(str(path), opts, providers=providers)
         self.goal_session = ort.InferenceSession(str(goal_path(path)), opts, providers=providers)

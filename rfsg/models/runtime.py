@@ -32,7 +32,7 @@ ROWS = {
     "scene_graph": {"fusion": "rfsg", "distill": True, "scene_graph": True},
 }
 PARTS = ("node_encoding", "graph", "detection_sim", "detection_yolo")
-BACKENDS = ("reference", "fast", "onnx", "compile", "bf16")
+BACKENDS = ("reference", "fast", "onnx", "onnx_parallel", "compile", "bf16")
 
 
 def machine_description() -> dict:
@@ -162,8 +162,11 @@ def _sync(device):
 
 
 def _measure(cells: dict, rounds: int, iters: dict, device) -> dict:
-    """Interleave: each round runs every cell ``iters[key]`` times; returns per-call seconds per cell."""
+    """Interleave: each round runs every cell ``iters[key]`` times; returns per-call wall and process-CPU
+    seconds per cell. CPU time (all threads of this process) is what the step costs when the machine is
+    shared: waiting for a core shows in wall time only."""
     times = {k: [] for k in cells}
+    cpu = {k: [] for k in cells}
     for fn in cells.values():  # warm-up (first goal encoding, allocator, oneDNN primitive caches)
         for _ in range(3):
             fn()
@@ -171,11 +174,12 @@ def _measure(cells: dict, rounds: int, iters: dict, device) -> dict:
     for _ in range(rounds):
         for key, fn in cells.items():
             for _ in range(iters[key]):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 fn()
                 _sync(device)
                 times[key].append(time.perf_counter() - t0)
-    return times
+                cpu[key].append(time.process_time() - c0)
+    return times, cpu
 
 
 def _quantile(xs, q):
@@ -209,13 +213,15 @@ def _build_policies(resolution, device, backends, threads, tmp):
                 if not fp.compiled:  # freezing hit the inductor bug: try once without it
                     fp = FastPolicy(ref, compile=True, freezing=False)
                 out[(row, backend)] = fp
-            elif backend == "onnx" and device.type == "cpu":
+            elif backend.startswith("onnx") and device.type == "cpu":
                 from rfsg.models.export import OnnxPolicy, export_onnx
 
+                if backend == "onnx_parallel" and threads < 2:
+                    continue
                 path = Path(tmp) / f"{row}.onnx"
                 if not path.exists():
                     export_onnx(ref, path)
-                out[(row, backend)] = OnnxPolicy(path, threads=threads)
+                out[(row, backend)] = OnnxPolicy(path, threads=threads, parallel=backend == "onnx_parallel")
         if row == "fusion":
             out[(row, "train_forward")] = ref  # the same forward without the loss, for comparison
     return out
@@ -271,7 +277,7 @@ def run_column(device_name: str, threads: int, resolution: int, backends, rounds
             cells[("detection_yolo", "yolo", 1)] = yolo
             iters[("detection_yolo", "yolo", 1)] = max(5, n1 // 10)
     try:
-        times = _measure(cells, rounds, iters, device)
+        times, cpu = _measure(cells, rounds, iters, device)
     finally:
         if env is not None:
             env.close()
@@ -284,7 +290,8 @@ def run_column(device_name: str, threads: int, resolution: int, backends, rounds
                "median_ms": 1e3 * statistics.median(t1), "p90_ms": 1e3 * _quantile(t1, 0.9),
                # Detectors run one frame per call: batch 16 is 16 calls.
                "steps_per_s": 16 / statistics.median(t16) if t16 else 1 / statistics.median(t1),
-               "samples": len(t1), "resolution": resolution}
+               "cpu_ms": 1e3 * statistics.median(cpu[(row, backend, 1)]), "samples": len(t1),
+               "resolution": resolution}
         if backend == "train_forward":
             rec["mode"] = "forward+loss, grad on" if row == "distillation" else "forward, grad on (no distillation)"
         records.append(rec)
@@ -308,7 +315,8 @@ def ratios(records: list[dict]) -> list[dict]:
                     "scene_graph_ms": r["median_ms"], "with_sim_detection_ms": full, "fusion_ms": fus["median_ms"],
                     "baseline_ms": base["median_ms"] if base else None,
                     "ratio_sg_over_fusion": r["median_ms"] / fus["median_ms"],
-                    "ratio_sg_det_over_fusion": full / fus["median_ms"]})
+                    "ratio_sg_det_over_fusion": full / fus["median_ms"],
+                    "ratio_cpu_sg_over_fusion": r["cpu_ms"] / fus["cpu_ms"]})
     return out
 
 
@@ -316,15 +324,16 @@ def format_table(records: list[dict]) -> str:
     cols = sorted({(r["device"], r["threads"]) for r in records}, key=lambda c: (c[0] != "cpu", c[1]))
     header = [f"{d.upper()} {t}T" for d, t in cols]
     lines = []
-    backends = [b for b in ("reference", "fast", "compile", "bf16", "onnx") if any(r["backend"] == b for r in records)]
+    backends = [b for b in BACKENDS if any(r["backend"] == b for r in records)]
     by = {(r["row"], r["backend"], r["device"], r["threads"]): r for r in records}
 
     def cell(r):
-        return "-" if r is None else f"{r['median_ms']:.2f}/{r['p90_ms']:.2f} ms, {r['steps_per_s']:.0f}/s"
+        return "-" if r is None else (f"{r['median_ms']:.1f}/{r['p90_ms']:.1f} ({r['cpu_ms']:.1f}) ms, "
+                                      f"{r['steps_per_s']:.0f}/s")
 
-    width = 30
+    width = 34
     for backend in backends:
-        lines.append(f"[{backend}]  median/p90 ms per step at batch 1, steps/s at batch 16")
+        lines.append(f"[{backend}]  median/p90 wall (median process CPU) ms per step at batch 1, steps/s at batch 16")
         lines.append(f"{'row':<26}" + "".join(f"{h:>{width}}" for h in header))
         for row in ROWS:
             b = "train_forward" if row == "distillation" else backend
@@ -344,7 +353,8 @@ def format_table(records: list[dict]) -> str:
     for q in ratios(records):
         lines.append(f"  {q['backend']:<10}{q['device']} {q['threads']}T: scene_graph {q['scene_graph_ms']:.2f} ms "
                      f"(+ sim detection {q['with_sim_detection_ms']:.2f} ms) / fusion {q['fusion_ms']:.2f} ms "
-                     f"= {q['ratio_sg_over_fusion']:.2f}x ({q['ratio_sg_det_over_fusion']:.2f}x)")
+                     f"= {q['ratio_sg_over_fusion']:.2f}x ({q['ratio_sg_det_over_fusion']:.2f}x); "
+                     f"process CPU {q['ratio_cpu_sg_over_fusion']:.2f}x")
     return "\n".join(lines)
 
 
@@ -373,3 +383,83 @@ def run(threads=None, resolution: int = 128, backends=("reference", "fast", "onn
             records += run_column("cuda", torch.get_num_threads(), resolution,
                                   tuple(b for b in backends if b != "onnx"), rounds, n1, n16, episode, tmp)
     return {"machine": machine_description(), "records": records, "ratios": ratios(records)}
+
+
+def ablations(resolution: int = 128, threads: int = 1, rounds: int = 5, n1: int = 20) -> list[dict]:
+    """Each optimisation against what it replaces, on the full method at batch 1, interleaved.
+
+    ``inference_mode`` vs ``no_grad`` (reference act); ``goal cache`` (fast path) vs per-step goal
+    encoding; ``channels_last`` and ``bf16`` on the fast path; ``incremental graph update`` vs
+    recomputing the whole adjacency (Eq. 14) after the insertions; ``node features once per frame``:
+    the frame alone through the node encoder vs frame and goal every step (the official code's
+    two calls).
+    """
+    import torch
+
+    from rfsg.models import build_policy
+    from rfsg.models.fast import FastPolicy
+
+    torch.set_num_threads(threads)
+    cpu = torch.device("cpu")
+    cfg = _config(ROWS["scene_graph"], resolution, "cpu")
+    torch.manual_seed(0)
+    ref = build_policy(cfg).eval()
+    ref_cl = build_policy(cfg).eval()
+    ref_cl.load_state_dict(ref.state_dict())
+    sg = ref.encoder.scene_graph
+    cells = {
+        ("inference_mode", "no_grad (reference act)"): Stepper(ref, 1, resolution, cpu, 100, no_grad=True),
+        ("goal cache", "fast path, fp32"): Stepper(FastPolicy(ref), 1, resolution, cpu, 100, no_grad=True),
+        ("channels_last", "fast path, channels_last"): Stepper(FastPolicy(ref_cl, channels_last=True), 1, resolution,
+                                                               cpu, 100, no_grad=True),
+        ("bf16", "fast path, bf16 autocast"): Stepper(FastPolicy(ref, bf16=True), 1, resolution, cpu, 100, no_grad=True),
+    }
+    step_im = Stepper(ref, 1, resolution, cpu, 100, no_grad=True)
+
+    def inference_mode_step():
+        with torch.inference_mode():
+            step_im()
+
+    cells[("inference_mode", "inference_mode (reference act)")] = inference_mode_step
+    for batch in (1, 16):
+        obs = _obs(batch, resolution, cpu)
+        mem = sg.initial_state(batch, cpu)
+        g = torch.Generator().manual_seed(0)
+        for _ in range(sg.memory.capacity):  # a full memory: the replacement branch, the common case
+            mem = sg.memory.insert(mem, torch.randn(batch, sg.node_dim, generator=g), torch.ones(batch, dtype=torch.bool))
+        feat = torch.randn(batch, sg.node_dim, generator=g)
+        yes = torch.ones(batch, dtype=torch.bool)
+
+        def incremental(mem=mem, feat=feat, yes=yes):
+            with torch.inference_mode():
+                sg.memory.insert(mem, feat, yes)
+
+        def full(mem=mem, feat=feat, yes=yes):
+            with torch.inference_mode():
+                m = sg.memory.insert(mem, feat, yes)
+                sg.memory.full_adjacency(m["graph_nodes"], m["graph_valid"])
+
+        cells[("incremental graph update", f"incremental insert, batch {batch}")] = incremental
+        cells[("incremental graph update", f"insert + full adjacency, batch {batch}")] = full
+    obs = _obs(1, resolution, cpu)
+    both = torch.cat([obs["rgb"], obs["imagegoal"]])
+
+    def frame_only():
+        sg.node_encoder(obs["rgb"])
+
+    def frame_and_goal():
+        sg.node_encoder(both)
+
+    cells[("node features once per frame", "frame only (ours)")] = frame_only
+    cells[("node features once per frame", "frame + goal every step (official)")] = frame_and_goal
+    times, cpu_t = _measure(cells, rounds, {k: n1 for k in cells}, cpu)
+    return [{"ablation": a, "variant": v, "threads": threads, "median_ms": 1e3 * statistics.median(times[(a, v)]),
+             "p90_ms": 1e3 * _quantile(times[(a, v)], 0.9), "cpu_ms": 1e3 * statistics.median(cpu_t[(a, v)])}
+            for a, v in cells]
+
+
+def format_ablations(rows: list[dict]) -> str:
+    lines = ["optimisations, one at a time (full method, batch 1): median/p90 wall (process CPU) ms"]
+    for r in rows:
+        lines.append(f"  {r['ablation']:<30}{r['variant']:<42}{r['median_ms']:8.2f}/{r['p90_ms']:.2f} ({r['cpu_ms']:.2f})")
+    return "\n".join(lines)
