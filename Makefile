@@ -29,6 +29,8 @@ $(PY_YOLO):
 
 $(STAMP_YOLO): $(PY_YOLO) pyproject.toml constraints-yolo.txt
 	$(PY_YOLO) -m pip install -q -c constraints-yolo.txt -e '.[dev,yolo]'
+	@# triton (GPU kernels for torch.compile) bundles an LLVM that segfaults beside MiniWorld's Mesa llvmpipe.
+	$(PY_YOLO) -m pip uninstall -q -y triton
 	touch $(STAMP_YOLO)
 
 install-yolo: $(STAMP_YOLO)
