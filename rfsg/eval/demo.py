@@ -64,7 +64,7 @@ def run_demo(args) -> int:
         envs.close()
     print(f"\nsame {len(episodes)} test episodes, all agents (SR and SPL in %, 95% CI):")
     print(f"{'agent':<28}{'n':>4}   {'SR':<19}   {'SPL':<19}")
-    labels = {"policy": "RFSG (shipped checkpoint)", "oracle": "oracle (upper bound)", "random": "random (lower bound)"}
+    labels = {"policy": "RFSG policy (checkpoint)", "oracle": "oracle (upper bound)", "random": "random (lower bound)"}
     for name in agents:
         print(_row(labels[name], summaries[name]))
     videos = sorted((out / shown / "videos").glob("*"))

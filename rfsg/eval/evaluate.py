@@ -111,22 +111,12 @@ def run_config(cfg: Config) -> Config:
 
 
 def make_eval_envs(cfg: Config, episodes: list):
-    """A vector env of ``min(eval.num_envs, len(episodes))`` processes; env i cycles through its
-    share ``episodes[i::K]`` (``rfsg.eval.runner.shares``)."""
-    import functools
+    """``rfsg.envs.make_vector_env`` with ``min(eval.num_envs, len(episodes))`` workers over
+    ``episodes``: env i plays episodes i, i + K, ... in order (``rfsg.eval.runner.shares``)."""
+    from rfsg.envs import make_vector_env
 
-    import gymnasium as gym
-
-    from rfsg.envs.imagenav import ImageNavEnv
-
-    env_cfg = run_config(cfg).env
-    if env_cfg.backend == "habitat":
-        from rfsg.envs.habitat.factory import make_eval_vector_env
-
-        return make_eval_vector_env(env_cfg, episodes, cfg.eval.num_envs, cfg.seed, detector_cfg=cfg.detector)
-    k = max(1, min(cfg.eval.num_envs, len(episodes)))
-    fns = [functools.partial(ImageNavEnv, config=env_cfg, episodes=episodes[i::k]) for i in range(k)]
-    return gym.vector.AsyncVectorEnv(fns, context="forkserver", autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)
+    return make_vector_env(run_config(cfg).env, max(1, min(cfg.eval.num_envs, len(episodes))), cfg.seed,
+                           detector_cfg=cfg.detector, episodes=episodes)
 
 
 def evaluate(cfg: Config, policy=None, *, checkpoint: str | None = None, out: str | None = None,

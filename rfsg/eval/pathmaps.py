@@ -41,6 +41,25 @@ class EpisodePath:
     success: bool | None = None
 
 
+def window(points: np.ndarray, image_shape, margin: float, min_side: float) -> tuple[int, int, int, int]:
+    """A square crop ``(u0, v0, u1, v1)`` of an image of ``image_shape`` around ``points`` (N, 2)
+    with ``margin`` pixels on each side and at least ``min_side`` wide, clipped to the image."""
+    h, w = image_shape[:2]
+    lo, hi = points.min(0) - margin, points.max(0) + margin
+    centre, side = (lo + hi) / 2, max(min_side, float((hi - lo).max()))
+    u0, v0 = np.clip(centre - side / 2, 0, None)
+    u1, v1 = min(w, u0 + side), min(h, v0 + side)
+    u0, v0 = max(0, u1 - side), max(0, v1 - side)
+    return int(u0), int(v0), int(np.ceil(u1)), int(np.ceil(v1))
+
+
+def crop(ep: EpisodePath, win: tuple[int, int, int, int]) -> EpisodePath:
+    """``ep`` seen through the crop ``win`` of its map."""
+    u0, v0, u1, v1 = win
+    return EpisodePath(ep.map_image[v0:v1, u0:u1], ep.path - (u0, v0), ep.headings,
+                       (ep.goal[0] - u0, ep.goal[1] - v0), ep.title, ep.success)
+
+
 def fit(image: np.ndarray, width: int, height: int, background=(255, 255, 255)) -> tuple[Image.Image, float, tuple[int, int]]:
     """Scale ``image`` to fit ``width`` x ``height`` keeping its aspect; returns the letterboxed
     image, the scale and the (u, v) offset of the scaled image inside it."""
@@ -55,11 +74,11 @@ def fit(image: np.ndarray, width: int, height: int, background=(255, 255, 255)) 
 
 def draw_path(draw: ImageDraw.ImageDraw, path_px: np.ndarray, goal_px, heading: float | None,
               width: int = 3) -> None:
-    """Path (blue), start (green disc), goal (red ring with dot) and, if given, the agent as a
+    """Path (blue), start (green disc), goal (white disc, red ring and dot) and, if given, the agent as a
     triangle pointing along ``heading``; all coordinates already in canvas pixels."""
     gx, gy = goal_px
     r = max(4, width + 3)
-    draw.ellipse([gx - r - 2, gy - r - 2, gx + r + 2, gy + r + 2], outline=GOAL_COLOR, width=2)
+    draw.ellipse([gx - r - 3, gy - r - 3, gx + r + 3, gy + r + 3], fill=(255, 255, 255), outline=GOAL_COLOR, width=3)
     draw.ellipse([gx - 3, gy - 3, gx + 3, gy + 3], fill=GOAL_COLOR)
     if len(path_px) == 0:
         return
@@ -102,7 +121,7 @@ def legend(width: int, dark: bool = False) -> Image.Image:
     d.ellipse([x, 6, x + 12, 18], fill=START_COLOR)
     d.text((x + 18, 5), "start", fill=fg, font=f)
     x += 70
-    d.ellipse([x, 4, x + 16, 20], outline=GOAL_COLOR, width=2)
+    d.ellipse([x, 4, x + 16, 20], fill=(255, 255, 255), outline=GOAL_COLOR, width=2)
     d.ellipse([x + 5, 9, x + 11, 15], fill=GOAL_COLOR)
     d.text((x + 22, 5), "goal", fill=fg, font=f)
     x += 65

@@ -15,37 +15,23 @@ from typing import Sequence
 import numpy as np
 
 from rfsg.eval.metrics import EpisodeResult
-from rfsg.eval.pathmaps import EpisodePath, path_grid, save_png
+from rfsg.eval.pathmaps import EpisodePath, crop, path_grid, save_png, window
 from rfsg.eval.video import EpisodeVideo, VideoWriter
 
 
-@lru_cache(maxsize=32)
-def scene_map(scene_id: str, px_per_m: float = 40.0, margin: float = 0.3):
-    """``(image, to_px)`` of a scene: RGB top-down map and a function (N, 2) world (x, z) -> (N, 2) pixels."""
-    from PIL import Image, ImageDraw
+MAP_SCALE = 40.0
+"""Map pixels per metre."""
 
+
+@lru_cache(maxsize=32)
+def scene_map(scene_id: str, scale: float = MAP_SCALE):
+    """``(image, to_px)`` of a scene: the floor plan of ``rfsg.envs.maps`` (walls, objects coloured
+    by class) at ``scale`` px/m, and a function (N, 2) world (x, z) -> (N, 2) pixels."""
+    from rfsg.envs import maps
     from rfsg.envs.scenes import get_scene
 
     scene = get_scene(scene_id)
-    x0, x1, z0, z1 = scene.bounds
-
-    def to_px(xz):
-        xz = np.asarray(xz, dtype=np.float64).reshape(-1, 2)
-        return np.stack([(xz[:, 0] - x0 + margin) * px_per_m, (xz[:, 1] - z0 + margin) * px_per_m], 1)
-
-    w, h = to_px([[x1 + margin, z1 + margin]])[0]
-    img = Image.new("RGB", (int(w), int(h)), (215, 215, 215))
-    d = ImageDraw.Draw(img)
-    for r in scene.rooms:
-        (a, b), (c, e) = to_px([[r.min_x, r.min_z], [r.max_x, r.max_z]])
-        d.rectangle([a, b, c, e], fill=(255, 255, 255))
-    for (p, q) in scene.wall_segments():
-        (a, b), (c, e) = to_px([p, q])
-        d.line([a, b, c, e], fill=(60, 60, 60), width=3)
-    for x, z, r in scene.object_circles():
-        (a, b), = to_px([[x, z]])
-        d.ellipse([a - r * px_per_m, b - r * px_per_m, a + r * px_per_m, b + r * px_per_m], fill=(170, 170, 170))
-    return np.asarray(img), to_px
+    return maps.static_layer(scene_id, scale), lambda xz: maps.to_pixels(scene, scale, xz)
 
 
 def to_pixels(poses: np.ndarray, to_px) -> tuple[np.ndarray, np.ndarray]:
@@ -78,27 +64,40 @@ class EpisodeRecorder:
         self.fps = ec.video_fps
         self.writer = VideoWriter(Path(out_dir) / f"{episode.episode_id}.{ec.video_format}", ec.video_fps)
         self.path = episode_path(episode, np.zeros((0, 3)))
+        self.scale = MAP_SCALE
+        self.win = None
         title = f"{agent_name} | {episode.episode_id} ({episode.info.get('difficulty', '?')}) | {episode.scene_id}"
-        self.video = EpisodeVideo(first_obs["imagegoal"], self.path, title, cfg.env.max_steps, class_names)
+        self.video = EpisodeVideo(first_obs["imagegoal"], None, title, cfg.env.max_steps, class_names)
         self.poses: list = []
 
     def frame(self, obs: dict, pose, distance: float, action: int | None, adjacency=None,
-              outcome: str | None = None) -> np.ndarray:
+              outcome: str | None = None) -> None:
         """Add the frame of observation ``obs`` at ``pose``; ``action`` is the one taken from it."""
         self.poses.append(tuple(pose))
+        self.writer.append(self._compose(obs, distance, action, adjacency, outcome))
+
+    def _compose(self, obs: dict, distance: float, action: int | None, adjacency, outcome) -> np.ndarray:
         _, to_px = scene_map(self.episode.scene_id)
         self.path.path, self.path.headings = to_pixels(np.array(self.poses), to_px)
-        f = self.video.frame(len(self.poses) - 1, obs["rgb"], distance, action, obs["detections"],
-                             int(np.asarray(obs["num_detections"]).reshape(-1)[0]), adjacency, outcome)
-        self.writer.append(f)
-        return f
+        self._follow()
+        return self.video.frame(len(self.poses) - 1, obs["rgb"], distance, action, obs["detections"],
+                                int(np.asarray(obs["num_detections"]).reshape(-1)[0]), adjacency, outcome)
+
+    def _follow(self) -> None:
+        """Show the part of the map around start, goal and path (at least 6 m across), widening it
+        only when the path leaves it, so the view stays still for most of the episode."""
+        pts = np.vstack([self.path.path, [self.path.goal]])
+        inside = self.win is not None and (pts >= self.win[:2]).all() and (pts <= self.win[2:]).all()
+        if not inside:
+            self.win = window(pts, self.path.map_image.shape, 2.0 * self.scale, 6.0 * self.scale)
+        self.video.path = crop(self.path, self.win)
 
     def finish(self, final_obs: dict, pose, result: EpisodeResult, adjacency=None) -> Path:
         """The final frame (with the outcome), held for one second; returns the video path."""
         outcome = "SUCCESS" if result.success else ("FAILED (stopped too far)" if result.stopped else "FAILED (step limit)")
-        last = self.frame(final_obs, pose, result.distance_to_goal, None, adjacency, outcome)
-        for _ in range(self.fps):
-            self.writer.append(last)
+        self.poses.append(tuple(pose))
+        self.writer.append(self._compose(final_obs, result.distance_to_goal, None, adjacency, outcome),
+                           repeat=1 + self.fps)
         return self.writer.close()
 
 

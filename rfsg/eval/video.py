@@ -146,44 +146,51 @@ class EpisodeVideo:
 
 
 class VideoWriter:
-    """Streams frames to an MP4 (H.264 via imageio-ffmpeg) or a looping GIF, chosen by the suffix,
-    so a 500-step episode never sits in memory as composed frames."""
+    """Writes frames to an MP4 (H.264 via imageio-ffmpeg, streamed to disk) or a looping GIF
+    (Pillow; frames are kept, palette-quantised, until ``close``), chosen by the suffix.
+
+    ``append(frame, repeat=n)`` shows a frame for n frame times: n copies in an MP4, one GIF frame
+    with n times the duration (GIF writers merge identical frames anyway)."""
 
     def __init__(self, path: str | Path, fps: int = 6):
         import imageio.v2 as imageio
 
         self.path = Path(path)
+        self.fps = fps
         if self.path.suffix not in (".mp4", ".gif"):
             raise ValueError(f"video path must end in .mp4 or .gif, got {self.path}")
         self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._gif: list[tuple[Image.Image, int]] | None = None
         if self.path.suffix == ".gif":
-            self._w = imageio.get_writer(self.path, format="GIF", mode="I", duration=1000 / fps, loop=0)
+            self._gif = []
         else:
             self._w = imageio.get_writer(self.path, format="FFMPEG", fps=fps, codec="libx264", quality=8,
                                          pixelformat="yuv420p", macro_block_size=16)
-        self.count = 0
 
-    def append(self, frame: np.ndarray) -> None:
-        self._w.append_data(frame)
-        self.count += 1
+    def append(self, frame: np.ndarray, repeat: int = 1) -> None:
+        if self._gif is not None:
+            img = Image.fromarray(frame).quantize(256, method=Image.Quantize.FASTOCTREE)
+            self._gif.append((img, repeat))
+            return
+        for _ in range(repeat):
+            self._w.append_data(frame)
 
     def close(self) -> Path:
-        self._w.close()
+        if self._gif is None:
+            self._w.close()
+            return self.path
+        if not self._gif:
+            raise ValueError(f"no frames to write to {self.path}")
+        frames = [f for f, _ in self._gif]
+        durations = [round(1000 * n / self.fps) for _, n in self._gif]
+        frames[0].save(self.path, save_all=True, append_images=frames[1:], duration=durations, loop=0,
+                       disposal=1)
+        self._gif = []
         return self.path
 
 
-def write_video(frames: Sequence[np.ndarray], path: str | Path, fps: int = 6) -> Path:
-    """Write a list of frames with :class:`VideoWriter`."""
-    if len(frames) == 0:
-        raise ValueError(f"no frames to write to {path}")
-    w = VideoWriter(path, fps)
-    for f in frames:
-        w.append(f)
-    return w.close()
-
-
 def read_video(path: str | Path) -> np.ndarray:
-    """All frames of a video written by :func:`write_video`, as (T, H, W, 3) uint8."""
+    """All frames of a video written by :class:`VideoWriter`, as (T, H, W, 3) uint8."""
     import imageio.v2 as imageio
 
     path = Path(path)

@@ -2,8 +2,7 @@ import numpy as np
 import pytest
 
 from rfsg.eval.pathmaps import EpisodePath, path_grid, save_png
-from rfsg.eval.video import (FRAME_SIZE, PANEL, EpisodeVideo, adjacency_panel, read_video, viridis,
-                             write_video)
+from rfsg.eval.video import FRAME_SIZE, PANEL, EpisodeVideo, VideoWriter, adjacency_panel, read_video, viridis
 
 
 def episode_path():
@@ -20,12 +19,17 @@ def test_video_has_expected_frames_and_size(tmp_path, ext):
     det = np.array([[0.1, 0.1, 0.5, 0.6, 0.9, 2]], np.float32)
     frames = [video.frame(t, rng.integers(0, 255, (64, 64, 3), dtype=np.uint8), 3.0 - t, t % 4, det, 1,
                           np.eye(t + 1)) for t in range(4)]
-    frames.append(video.frame(4, frames[0][:64, :64], 0.4, None, outcome="SUCCESS"))
-    path = write_video(frames, tmp_path / f"v.{ext}", fps=5)
-    back = read_video(path)
-    assert back.shape == (5, *FRAME_SIZE, 3) and back.dtype == np.uint8
+    last = video.frame(4, frames[0][:64, :64], 0.4, None, outcome="SUCCESS")
+    writer = VideoWriter(tmp_path / f"v.{ext}", fps=5)
+    for f in frames:
+        writer.append(f)
+    writer.append(last, repeat=3)
+    back = read_video(writer.close())
+    # MP4 repeats the held frame; a GIF shows it once for three frame times.
+    expected = frames + [last] * (3 if ext == "mp4" else 1)
+    assert back.shape == (len(expected), *FRAME_SIZE, 3) and back.dtype == np.uint8
     # Lossy codecs: the frames still look like what was written.
-    assert np.abs(back.astype(int) - np.stack(frames).astype(int)).mean() < 12
+    assert np.abs(back.astype(int) - np.stack(expected).astype(int)).mean() < 12
 
 
 def test_adjacency_heatmap_colours_cells():
