@@ -1,5 +1,5 @@
 # The full method: SCA + WDM fusion (Eqs. 1-7), self-distillation (Eqs. 8-10) and the per-environment
-# image scene graph (Eqs. 11-16). See docs/model.md.
+# image scene graph (Eqs. 11-15). See docs/model.md.
 model:
   fusion: rfsg
   distill: true

@@ -48,15 +48,15 @@ class ModelConfig:
     simam_lambda: float = 1e-4
     """SimAM regulariser lambda (Eq. 9)."""
     scene_graph: bool = True
-    """Image scene graph branch F_env (Eqs. 11-16)."""
+    """Image scene graph branch F_env (Eqs. 11-15)."""
     graph_nodes: int = 16
     """N: nodes per environment's memory; when full, a new node replaces the most similar one."""
     graph_adjacency_norm: Literal["symmetric", "none"] = "symmetric"
-    """symmetric: D^-1/2 (G + I) D^-1/2 (the G-hat of Eq. 15, degrees of |G + I|); none: G + I (official)."""
+    """symmetric: D^-1/2 (G + I) D^-1/2 (the G-hat of Eq. 14, degrees of |G + I|); none: G + I (official)."""
     graph_last_relu: bool = True
-    """ReLU after the third GCN layer too, as Eq. 15 writes it; false = the official code (linear last layer)."""
+    """ReLU after the third GCN layer too, as Eq. 14 writes it; false = the official code (linear last layer)."""
     graph_goal_residual: bool = False
-    """Add Conv1x1(F_goal) to F_env as the official code does; false = Eq. 16 exactly."""
+    """Add Conv1x1(F_goal) to F_env as the official code does; false = Eq. 15 exactly."""
     graph_dropout: float = 0.0
     """Dropout between GCN layers (official 0.1). Non-zero breaks the act / evaluate_actions equality in train mode."""
     node_encoder: str | None = None

@@ -49,7 +49,7 @@ class GoalFusionEncoder(nn.Module):
             if cfg.instance_mlp_frozen:
                 self.scene_graph.instance.requires_grad_(False)
             c = STAGE_CHANNELS[-1]
-            # Conv(F_goal) of Eq. 16: a sigmoid channel gate from the goal's last stage.
+            # Conv(F_goal) of Eq. 15: a sigmoid channel gate from the goal's last stage.
             self.goal_gate = nn.Sequential(nn.AdaptiveAvgPool2d(1), nn.Conv2d(c, 128, 1), nn.ReLU(inplace=True),
                                            nn.Conv2d(128, GRAPH_DIM, 1), nn.Sigmoid())
             self.goal_residual = nn.Conv2d(c, GRAPH_DIM, 1) if cfg.graph_goal_residual else None
@@ -85,7 +85,7 @@ class GoalFusionEncoder(nn.Module):
         new_graph = {}
         if self.scene_graph is not None:
             h_graph, new_graph = self.scene_graph.step(obs, graph_state, masks)
-            f_env = self.goal_gate(g) * h_graph[:, :, None, None]  # Eq. 16
+            f_env = self.goal_gate(g) * h_graph[:, :, None, None]  # Eq. 15
             f_env = f_env.expand(-1, -1, *u.shape[2:])
             if self.goal_residual is not None:
                 f_env = f_env + self.goal_residual(g)

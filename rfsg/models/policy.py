@@ -1,6 +1,6 @@
 """The actor-critic: encoder -> core -> heads (sample-factory split), with habitat's policy API.
 
-``a_t ~ pi([F_backbone ; F_env] + a_{t-1} | h_{t-1})`` (Eq. 17): the visual embedding (128) and a
+``a_t ~ pi([F_backbone ; F_env] + a_{t-1} | h_{t-1})`` (Eq. 16): the visual embedding (128) and a
 previous-action embedding (32; index 0 = "episode start") go into a 2-layer GRU; a categorical actor
 (orthogonal init, gain 0.01) and a critic (orthogonal, gain 1) read its output.
 

@@ -8,7 +8,7 @@ Memory (part of the recurrent state, so PPO's evaluate_actions sees what act saw
 environment, emptied where ``masks == 0``; the goal is inserted at the start of an episode and the
 observation at every step. While there is room a node goes in the first free slot; when the memory is
 full it replaces the most similar node (highest cosine), as the official code does. The adjacency
-G (Eq. 14: cosine similarity, 1 on the diagonal = the self-loops) is kept up to date incrementally:
+G (Eq. 13: cosine similarity, 1 on the diagonal = the self-loops) is kept up to date incrementally:
 an insertion computes only the new node's row.
 
 Everything is batched over environments with validity masks; stored nodes are constants (the
@@ -167,7 +167,7 @@ class SceneGraphMemory:
 
     @staticmethod
     def full_adjacency(nodes: torch.Tensor, valid: torch.Tensor) -> torch.Tensor:
-        """Eq. 14 recomputed from scratch (the reference for the incremental update)."""
+        """Eq. 13 recomputed from scratch (the reference for the incremental update)."""
         v = (valid > 0.5).to(nodes.dtype)
         unit = F.normalize(nodes, dim=-1)
         adj = unit @ unit.transpose(1, 2)
@@ -177,7 +177,7 @@ class SceneGraphMemory:
 
 
 class GraphConv(nn.Module):
-    """``G_hat H W + b`` (one layer of Eq. 15); xavier-normal weights with gain 0.02 and zero bias (official)."""
+    """``G_hat H W + b`` (one layer of Eq. 14); xavier-normal weights with gain 0.02 and zero bias (official)."""
 
     def __init__(self, in_dim: int, out_dim: int):
         super().__init__()
@@ -190,7 +190,7 @@ class GraphConv(nn.Module):
 
 
 class GCN(nn.Module):
-    """Three graph convolutions 288 -> 128 -> 64 -> 32 with ReLU, averaged over the valid nodes: H_graph (Eq. 15)."""
+    """Three graph convolutions 288 -> 128 -> 64 -> 32 with ReLU, averaged over the valid nodes: H_graph (Eq. 14)."""
 
     def __init__(self, in_dim: int, out_dim: int = 32, norm: str = "symmetric", last_relu: bool = True,
                  dropout: float = 0.0):

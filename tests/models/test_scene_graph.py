@@ -30,7 +30,7 @@ class ReferenceMemory:
 
 
 def naive_gcn(gcn, nodes, adj):
-    """Eq. 15 for one graph with the symmetric normalisation, layer by layer."""
+    """Eq. 14 for one graph with the symmetric normalisation, layer by layer."""
     deg = adj.abs().sum(1)
     a = adj / torch.sqrt(deg[:, None] * deg[None, :])
     h = nodes
