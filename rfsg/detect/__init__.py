@@ -25,7 +25,12 @@ def wrap_env(env, detector_cfg):
     ``detector_cfg`` on ``obs["rgb"]``; unchanged for kind=simulator (the env's own ground truth)."""
     if detector_cfg.kind == "simulator":
         return env
+    import dataclasses
+
     from rfsg.detect.wrapper import DetectorObservation
 
+    base = env.unwrapped
+    if dataclasses.is_dataclass(getattr(base, "cfg", None)) and hasattr(base.cfg, "detections"):
+        base.cfg = dataclasses.replace(base.cfg, detections=False)  # its id pass would be thrown away
     k = env.observation_space["detections"].shape[0]
     return DetectorObservation(env, build_detector(detector_cfg, k))

@@ -72,3 +72,25 @@ def test_scene_graph_with_the_yolo_detector(tmp_path):
         env.close()
     assert seen > 0 and np.isfinite(values).all()
     assert np.abs(values - blind).max() > 0
+
+
+@pytest.mark.yolo
+def test_vector_env_workers_run_the_yolo_detector(tmp_path):
+    pytest.importorskip("ultralytics", reason="needs the yolo extra (make install-yolo builds .venv-yolo)")
+    from rfsg.detect.yolo import YoloDetector
+    from rfsg.envs.vector import make_vector_env
+    from tests.detect.test_yolo import random_yolo
+
+    weights = random_yolo(tmp_path / "m.pt", nc=11, imgsz=64)
+    cfg = load_config(None, ["env.resolution=64", f"env.max_detections={K}", "detector.kind=yolo",
+                             f"detector.weights={weights}", "detector.conf_threshold=0.05"])
+    envs = make_vector_env(cfg.env, 1, seed=7, detector_cfg=cfg.detector)
+    try:
+        obs, _ = envs.reset(seed=7)
+        obs, *_ = envs.step(np.array([2]))
+    finally:
+        envs.close()
+    boxes, counts = YoloDetector(weights, max_detections=K, conf_threshold=0.05)(obs["rgb"])
+    assert counts[0] > 0
+    np.testing.assert_allclose(obs["detections"], boxes, atol=1e-5)
+    assert obs["num_detections"].tolist() == [[counts[0]]]
