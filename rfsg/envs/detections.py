@@ -57,6 +57,11 @@ class IdPass:
             gl.glNewList(self.lists[k + 1], gl.GL_COMPILE)
             gl.glFogfv(gl.GL_FOG_COLOR, (gl.GLfloat * 4)(_ID_STEP * (k + 1) / 255.0, 0, 0, 1))
             ent.render()
+            # Again as a wireframe: thin parts (chair legs) that fall between the id buffer's
+            # pixel centres still leave a line of pixels, so the box keeps its full extent.
+            gl.glPolygonMode(gl.GL_FRONT_AND_BACK, gl.GL_LINE)
+            ent.render()
+            gl.glPolygonMode(gl.GL_FRONT_AND_BACK, gl.GL_FILL)
             gl.glEndList()
 
     def in_frustum(self, objects, tan_half: float) -> list[int]:
@@ -82,6 +87,7 @@ class IdPass:
         env = self.env
         env.shadow_window.switch_to()
         self.fb.bind()
+        gl.glDisable(gl.GL_MULTISAMPLE)  # llvmpipe still blends edge samples of a 1-sample target: ids must stay exact
         gl.glClearColor(0, 0, 0, 1.0)
         gl.glClearDepth(1.0)
         gl.glClear(gl.GL_COLOR_BUFFER_BIT | gl.GL_DEPTH_BUFFER_BIT)

@@ -86,8 +86,8 @@ def save_episodes(episodes: list[Episode], path: str | Path) -> None:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     data = json.dumps({"episodes": [asdict(e) for e in episodes]}, separators=(",", ":"))
-    # mtime=0 keeps the file byte-identical across regenerations.
-    with open(path, "wb") as f, gzip.GzipFile(fileobj=f, mode="wb", mtime=0) as gz:
+    # No name and mtime=0 in the gzip header keep the file byte-identical across regenerations.
+    with open(path, "wb") as f, gzip.GzipFile(filename="", fileobj=f, mode="wb", mtime=0) as gz:
         gz.write(data.encode())
 
 

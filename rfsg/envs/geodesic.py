@@ -29,17 +29,10 @@ _MOVES = (
 )
 
 
-def segment_distance(points: np.ndarray, segs: np.ndarray) -> np.ndarray:
-    """Distance from each point (P, 2) to the nearest segment of ``segs`` (S, 2, 2)."""
-    if len(segs) == 0:
-        return np.full(len(points), np.inf)
-    a, ab = segs[:, 0], segs[:, 1] - segs[:, 0]
-    out = np.empty(len(points))
-    for s in range(0, len(points), 8192):  # chunked to bound the (P, S) temporaries
-        p = points[s : s + 8192, None, :]
-        t = np.clip(np.sum((p - a) * ab, -1) / np.maximum(np.sum(ab * ab, -1), 1e-12), 0.0, 1.0)
-        out[s : s + 8192] = np.min(np.linalg.norm(a + t[..., None] * ab - p, axis=-1), axis=1)
-    return out
+def _segment_distance(p: np.ndarray, a: np.ndarray, ab: np.ndarray) -> np.ndarray:
+    """Distance from points ``p`` (..., 2) to the segment from ``a`` to ``a + ab``."""
+    t = np.clip(((p - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+    return np.linalg.norm(a + t[..., None] * ab - p, axis=-1)
 
 
 class FreeSpace:
@@ -54,18 +47,25 @@ class FreeSpace:
         nz, nx = self.shape
         cx = min_x + (np.arange(nx) + 0.5) * cell_size
         cz = min_z + (np.arange(nz) + 0.5) * cell_size
-        centres = np.stack(np.meshgrid(cx, cz), -1).reshape(-1, 2)  # (nz*nx, 2) as (x, z)
-        inside = np.zeros(len(centres), bool)
+        self.centres = np.stack(np.meshgrid(cx, cz), -1)  # (nz, nx, 2) as (x, z)
+        free = np.zeros(self.shape, bool)
         for r in scene.rooms:
-            inside |= (centres[:, 0] > r.min_x) & (centres[:, 0] < r.max_x) & (centres[:, 1] > r.min_z) & (centres[:, 1] < r.max_z)
-        free = inside.copy()
-        idx = np.flatnonzero(inside)
-        free[idx] = segment_distance(centres[idx], scene.wall_segments()) >= agent_radius
+            free[np.ix_((cz > r.min_z) & (cz < r.max_z), (cx > r.min_x) & (cx < r.max_x))] = True
+        # Only cells in a box around each obstacle can be within reach of it, so test just those.
+        for (x0, z0), (x1, z1) in scene.wall_segments():
+            self._block(free, min(x0, x1), max(x0, x1), min(z0, z1), max(z0, z1), agent_radius,
+                        lambda p, a=np.array([x0, z0]), ab=np.array([x1 - x0, z1 - z0]): _segment_distance(p, a, ab))
         for x, z, r in scene.object_circles():
-            free &= np.hypot(centres[:, 0] - x, centres[:, 1] - z) >= agent_radius + r
-        self.free = free.reshape(nz, nx)
-        self.centres = centres.reshape(nz, nx, 2)
+            self._block(free, x, x, z, z, agent_radius + r, lambda p, c=np.array([x, z]): np.linalg.norm(p - c, axis=-1))
+        self.free = free
         self._graph = self._build_graph()
+
+    def _block(self, free, x0, x1, z0, z1, reach, distance) -> None:
+        """Mark cells closer than ``reach`` to an obstacle inside the box [x0, x1] x [z0, z1] as blocked."""
+        j0, j1 = np.searchsorted(self.centres[0, :, 0], [x0 - reach, x1 + reach])
+        i0, i1 = np.searchsorted(self.centres[:, 0, 1], [z0 - reach, z1 + reach])
+        if i1 > i0 and j1 > j0:
+            free[i0:i1, j0:j1] &= distance(self.centres[i0:i1, j0:j1]) >= reach
 
     def _build_graph(self):
         nz, nx = self.shape
@@ -89,7 +89,8 @@ class FreeSpace:
             rows.append(node[ok])
             cols.append(shifted(npad, dz, dx)[ok])
             weights.append(np.full(int(ok.sum()), self.cell * math.hypot(dz, dx)))
-        n = int(free.sum())
+        n = int(free.sum()) + 1  # the last node is the goal, linked to the cells around it per query
+        self._node = node
         return coo_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)).tocsr()
 
     def cell_of(self, x: float, z: float) -> tuple[int, int]:
@@ -101,27 +102,49 @@ class FreeSpace:
         return bool(self.free[self.cell_of(x, z)])
 
     def distance_field(self, goal_x: float, goal_z: float) -> DistanceField:
-        """Geodesic distance from every free cell to the goal (inf where unreachable)."""
+        """Geodesic distance from every free cell to the goal (inf where unreachable).
+
+        The goal is a node of its own, joined to the free cells of its 3 x 3 neighbourhood by their
+        exact Euclidean distances (no wall can pass between free cells that close), so distances
+        do not inherit the snapping of the goal to a cell centre."""
         i, j = self.cell_of(goal_x, goal_z)
         if not self.free[i, j]:
             raise ValueError(f"goal ({goal_x:.2f}, {goal_z:.2f}) of scene {self.scene.scene_id} is not in free space")
-        source = int(np.count_nonzero(self.free.reshape(-1)[: i * self.shape[1] + j]))
-        d = dijkstra(self._graph, directed=False, indices=source)
+        sl = (slice(max(i - 1, 0), i + 2), slice(max(j - 1, 0), j + 2))
+        near = self._node[sl]
+        ok = near >= 0
+        offsets = np.hypot(self.centres[sl][..., 0] - goal_x, self.centres[sl][..., 1] - goal_z)[ok]
+        n = self._graph.shape[0]
+        link = coo_matrix((offsets, (np.full(len(offsets), n - 1), near[ok])), shape=(n, n)).tocsr()
+        d = dijkstra(self._graph + link, directed=False, indices=n - 1)
         dist = np.full(self.shape, np.inf)
-        dist[self.free] = d + math.hypot(*(self.centres[i, j] - (goal_x, goal_z)))
-        return DistanceField(self, dist)
+        dist[self.free] = d[:-1]
+        return DistanceField(self, dist, (goal_x, goal_z))
 
 
 class DistanceField:
     """Geodesic distances to one goal on the grid of ``space``; ``lookup`` is O(1)."""
 
-    def __init__(self, space: FreeSpace, dist: np.ndarray):
+    def __init__(self, space: FreeSpace, dist: np.ndarray, goal: tuple[float, float]):
         self.space = space
         self.dist = dist
+        self.goal = goal
 
     def lookup(self, x: float, z: float) -> float:
-        """Distance at a continuous position: the best of the nearby cells plus the straight hop to it."""
+        """Distance at a continuous position: bilinear between the four surrounding cell centres when
+        all are reachable, else the best nearby cell plus the straight hop to it (next to obstacles)."""
         sp = self.space
+        straight = math.hypot(x - self.goal[0], z - self.goal[1])
+        if straight <= sp.cell:  # within a cell of the goal the straight line is free (see distance_field)
+            return straight
+        fz = (z - sp.origin[1]) / sp.cell - 0.5
+        fx = (x - sp.origin[0]) / sp.cell - 0.5
+        i0, j0 = int(math.floor(fz)), int(math.floor(fx))
+        if 0 <= i0 < sp.shape[0] - 1 and 0 <= j0 < sp.shape[1] - 1:
+            q = self.dist[i0 : i0 + 2, j0 : j0 + 2]
+            if np.isfinite(q).all():
+                tz, tx = fz - i0, fx - j0
+                return float((q[0, 0] * (1 - tx) + q[0, 1] * tx) * (1 - tz) + (q[1, 0] * (1 - tx) + q[1, 1] * tx) * tz)
         i, j = sp.cell_of(x, z)
         for k in (1, 2):
             sl = (slice(max(i - k, 0), i + k + 1), slice(max(j - k, 0), j + k + 1))

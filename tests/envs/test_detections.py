@@ -1,0 +1,86 @@
+"""Ground-truth boxes against the pixels each object really covers in the RGB frame, and the noise model."""
+
+import numpy as np
+import pytest
+
+from rfsg.envs.detections import apply_noise, pack
+
+
+@pytest.fixture(scope="module")
+def env128():
+    from rfsg.envs.imagenav import ImageNavEnv
+
+    e = ImageNavEnv(split="test", resolution=128, seed=0)
+    yield e
+    e.close()
+
+
+def _rendered_pixels(env, k):
+    """Pixels that change when object k is taken out of the scene: exactly the ones it covers."""
+    full = env.render_obs().astype(int)
+    ent = env._objects[k][0]
+    i = env.entities.index(ent)
+    env.entities.pop(i)
+    env._render_static()
+    without = env.render_obs().astype(int)
+    env.entities.insert(i, ent)
+    env._render_static()
+    return np.abs(full - without).max(axis=-1) > 0
+
+
+def test_boxes_cover_the_rendered_pixels_and_skip_occluded_objects(env128):
+    env = env128
+    checked = occluded = 0
+    for seed in range(40):
+        obs, _ = env.reset(seed=seed)
+        for _ in range(3):
+            obs, *_ = env.step(1)
+        rows = obs["detections"][: obs["num_detections"][0]]
+        tan = 1.0  # HFOV 90
+        in_view = env._id_pass.in_frustum(env._objects, tan)
+        visible = 0
+        for k in in_view:
+            mask = _rendered_pixels(env, k)
+            n = int(mask.sum())
+            if n == 0:
+                occluded += 1
+                continue
+            visible += 1
+            if n < 30:  # a sliver can fall between the 32 x 32 id samples
+                continue
+            ys, xs = np.nonzero(mask)
+            best = 0.0
+            for x1, y1, x2, y2, conf, cls in rows:
+                if int(cls) != env._objects[k][1]:
+                    continue
+                inside = (xs >= x1 * 128 - 1) & (xs < x2 * 128 + 1) & (ys >= y1 * 128 - 1) & (ys < y2 * 128 + 1)
+                best = max(best, inside.mean())
+            assert best >= 0.97, (seed, k, n, best)
+            checked += 1
+        assert len(rows) <= visible  # no box for an object hidden behind walls or other objects
+        if checked >= 12 and occluded >= 2:
+            break
+    assert checked >= 12 and occluded >= 2, (checked, occluded)
+
+
+def test_noise_model_statistics():
+    rng = np.random.default_rng(0)
+    gt = np.array([[0.2, 0.2, 0.6, 0.8, 1.0, 3, 100]], np.float32)
+    assert len(apply_noise(gt, rng, jitter=0, miss_rate=1.0, false_positives=0, confidence_noise=0)) == 0
+    counts = [len(apply_noise(gt[:0], rng, jitter=0, miss_rate=0, false_positives=3.0, confidence_noise=0)) for _ in range(2000)]
+    assert np.mean(counts) == pytest.approx(3.0, rel=0.05)
+    jittered = np.stack([apply_noise(gt, rng, jitter=0.1, miss_rate=0, false_positives=0, confidence_noise=0)[0]
+                         for _ in range(2000)])
+    # Edge noise std = 0.1 x box width (0.4) and height (0.6).
+    assert jittered[:, 0].std() == pytest.approx(0.04, rel=0.1) and jittered[:, 1].std() == pytest.approx(0.06, rel=0.1)
+    assert np.all(jittered[:, 2] > jittered[:, 0]) and np.all(jittered[:, :4] >= 0) and np.all(jittered[:, :4] <= 1)
+    noisy = apply_noise(np.repeat(gt, 5, 0), rng, jitter=0, miss_rate=0, false_positives=2, confidence_noise=0.2)
+    assert np.all(np.diff(noisy[:, 4]) <= 0) and np.all((noisy[:, 4] >= 0.01) & (noisy[:, 4] <= 1))
+
+
+def test_pack_truncates_to_k():
+    rows = np.tile(np.arange(7, dtype=np.float32), (20, 1))
+    det, n = pack(rows, 16)
+    assert det.shape == (16, 6) and det.dtype == np.float32 and n.tolist() == [16] and n.dtype == np.int64
+    det, n = pack(rows[:3], 16)
+    assert n.tolist() == [3] and not det[3:].any()
