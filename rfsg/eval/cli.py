@@ -17,7 +17,8 @@ def register(sub) -> None:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--checkpoint", help="policy checkpoint (needed for --agent policy); its config sets the env")
     p.add_argument("--config", help="YAML config for the env when there is no checkpoint (oracle/random)")
-    p.add_argument("--split", choices=["val", "test", "test_unseen"], default=None, help="episode split (default: eval.split)")
+    p.add_argument("--split", choices=["val", "test", "test_unseen"], default=None,
+                   help="episode split (default: eval.split)")
     p.add_argument("--difficulty", choices=["easy", "medium", "hard", "all"], default=None)
     p.add_argument("--episodes", type=int, default=None, help="first N episodes of each difficulty (default all)")
     p.add_argument("--num-envs", type=int, default=None, help="parallel environments (one process each)")

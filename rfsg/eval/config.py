@@ -17,11 +17,13 @@ class EvalConfig:
     num_envs: int = 2
     """Parallel environments (one process each)."""
     agent: Literal["policy", "random", "oracle"] = "policy"
-    """policy: the checkpoint; random: uniform over the action set (lower bound); oracle: shortest-path follower (upper bound)."""
+    """policy: the checkpoint; random: uniform over the action set (lower bound); oracle: shortest-path
+    follower (upper bound)."""
     max_steps: int = 500
     """Step limit in evaluation; replaces env.max_steps (the official eval uses 500, training 1000)."""
     deterministic: bool = True
-    """Greedy (argmax) actions. The official code samples in evaluation; set false to sample, seeded by the top-level seed."""
+    """Greedy (argmax) actions. The official code samples in evaluation; set false to sample, seeded by
+    the top-level seed."""
     spl_interval: Literal["t", "bootstrap"] = "t"
     """95% interval of SPL: Student-t of the mean (clipped to [0, 1]) or percentile bootstrap. SR always uses Wilson."""
     out_dir: str = "outputs/eval"

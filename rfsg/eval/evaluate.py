@@ -107,7 +107,8 @@ def select_episodes(cfg: Config) -> list:
 
 def run_config(cfg: Config) -> Config:
     """The config the envs run with: ``eval.max_steps`` and ``eval.split`` replace the env's."""
-    return dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, max_steps=cfg.eval.max_steps, split=cfg.eval.split))
+    env = dataclasses.replace(cfg.env, max_steps=cfg.eval.max_steps, split=cfg.eval.split)
+    return dataclasses.replace(cfg, env=env)
 
 
 def make_eval_envs(cfg: Config, episodes: list):

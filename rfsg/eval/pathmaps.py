@@ -60,7 +60,8 @@ def crop(ep: EpisodePath, win: tuple[int, int, int, int]) -> EpisodePath:
                        (ep.goal[0] - u0, ep.goal[1] - v0), ep.title, ep.success)
 
 
-def fit(image: np.ndarray, width: int, height: int, background=(255, 255, 255)) -> tuple[Image.Image, float, tuple[int, int]]:
+def fit(image: np.ndarray, width: int, height: int,
+        background=(255, 255, 255)) -> tuple[Image.Image, float, tuple[int, int]]:
     """Scale ``image`` to fit ``width`` x ``height`` keeping its aspect; returns the letterboxed
     image, the scale and the (u, v) offset of the scaled image inside it."""
     h, w = image.shape[:2]

@@ -94,7 +94,10 @@ class EpisodeRecorder:
 
     def finish(self, final_obs: dict, pose, result: EpisodeResult, adjacency=None) -> Path:
         """The final frame (with the outcome), held for one second; returns the video path."""
-        outcome = "SUCCESS" if result.success else ("FAILED (stopped too far)" if result.stopped else "FAILED (step limit)")
+        if result.success:
+            outcome = "SUCCESS"
+        else:
+            outcome = "FAILED (stopped too far)" if result.stopped else "FAILED (step limit)"
         self.poses.append(tuple(pose))
         self.writer.append(self._compose(final_obs, result.distance_to_goal, None, adjacency, outcome),
                            repeat=1 + self.fps)
