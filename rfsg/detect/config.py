@@ -10,8 +10,9 @@ from typing import Literal
 class DetectorTrainConfig:
     """``rfsg detector train``: render a YOLO dataset from the benchmark's scenes, train from scratch."""
 
-    model: str = "yolov8n.yaml"
-    """Ultralytics model YAML to build with random weights (yolov5nu.yaml, yolov8n.yaml, yolo11n.yaml, ...)."""
+    model: str = "yolov8p.yaml"
+    """Model YAML to build with random weights: one in rfsg/data/detectors (yolov8p.yaml: YOLOv8 at half
+    YOLOv8n's width) or any ultralytics name (yolov5nu.yaml, yolov8n.yaml, yolo11n.yaml, ...)."""
     train_scenes: int = 200
     """Scenes of the train split to render; the ultralytics "val" set is a further 10% of train scenes."""
     test_scenes: int = 40
@@ -19,6 +20,8 @@ class DetectorTrainConfig:
     views_per_scene: int = 12
     """Random agent poses rendered per scene."""
     epochs: int = 40
+    hours: float | None = None
+    """Wall-clock budget; when set, ultralytics fits the epoch count (and its LR schedule) to it."""
     batch: int = 64
     imgsz: int = 128
     """Training image size; a multiple of 32. The dataset is rendered at env.resolution."""

@@ -27,6 +27,12 @@ def ultralytics_device(device) -> str:
     return device.type
 
 
+def model_yaml(name: str) -> str | Path:
+    """A model YAML shipped in rfsg/data/detectors, else the name as given (an ultralytics YAML or a path)."""
+    shipped = Path(__file__).resolve().parent.parent / "data" / "detectors" / name
+    return shipped if shipped.is_file() else name
+
+
 def train_yolo(data_yaml: str | Path, cfg: DetectorTrainConfig, out_dir: str | Path, *, device="cpu",
                seed: int = 0) -> Path:
     """Train ``cfg.model`` from random weights on ``data_yaml``; return the path of the best weights."""
@@ -36,10 +42,10 @@ def train_yolo(data_yaml: str | Path, cfg: DetectorTrainConfig, out_dir: str | P
     from ultralytics import YOLO
 
     out_dir = Path(out_dir).resolve()
-    model = YOLO(cfg.model, task="detect")
+    model = YOLO(str(model_yaml(cfg.model)), task="detect")
     model.train(
         data=str(data_yaml), epochs=cfg.epochs, batch=cfg.batch, imgsz=cfg.imgsz, device=ultralytics_device(device),
-        workers=cfg.workers, seed=seed, deterministic=True, pretrained=False,
+        workers=cfg.workers, seed=seed, time=cfg.hours, deterministic=True, pretrained=False,
         # amp=True would first download yolo26n.pt to check AMP; plots would want a font download.
         amp=False, plots=False, project=str(out_dir), name="yolo", exist_ok=True, verbose=False,
     )
@@ -100,6 +106,7 @@ def run(env_cfg: EnvConfig, cfg: DetectorTrainConfig, *, device="cpu", seed: int
         "weights_mb": final.stat().st_size / 2**20,
         "model": cfg.model,
         "epochs": cfg.epochs,
+        "hours": cfg.hours,
         "imgsz": cfg.imgsz,
         "resolution": env_cfg.resolution,
         "dataset": str(data_yaml),
