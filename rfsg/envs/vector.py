@@ -37,9 +37,10 @@ def make_vector_env(env_cfg: EnvConfig, num_envs: int, seed: int, *, detector_cf
     if num_envs < 1:
         raise ConfigError(f"num_envs must be >= 1, got {num_envs}")
     if env_cfg.backend == "habitat":  # Gibson/HM3D episodes come from env.habitat (docs/habitat.md)
-        from rfsg.envs.habitat.factory import env_fns
+        from rfsg.envs.habitat.factory import env_fns, eval_env_fns
 
-        fns = env_fns(env_cfg, num_envs, seed, detector_cfg=detector_cfg)
+        fns = (env_fns(env_cfg, num_envs, seed, detector_cfg=detector_cfg) if episodes is None
+               else eval_env_fns(env_cfg, list(episodes), num_envs, seed, detector_cfg=detector_cfg))
         return AsyncVectorEnv(fns, context="forkserver", autoreset_mode=AutoresetMode.SAME_STEP, daemon=True)
     shares = [None] * num_envs
     if episodes is not None:

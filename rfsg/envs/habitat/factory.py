@@ -95,10 +95,3 @@ def eval_env_fns(env_cfg, episodes: list, num_envs: int, seed: int, *, detector_
                                      detector_cfg=detector_cfg, episodes=share))
     return fns
 
-
-def make_eval_vector_env(env_cfg, episodes: list, num_envs: int, seed: int = 0, *, detector_cfg=None):
-    """The habitat counterpart of ``rfsg.eval.evaluate.make_eval_envs``: one process per env."""
-    from gymnasium.vector import AsyncVectorEnv, AutoresetMode
-
-    fns = eval_env_fns(env_cfg, episodes, num_envs, seed, detector_cfg=detector_cfg)
-    return AsyncVectorEnv(fns, context="forkserver", autoreset_mode=AutoresetMode.SAME_STEP, daemon=True)
