@@ -47,14 +47,18 @@ def _example(policy, batch: int):
     return {k: v.to(device) for k, v in obs.items()}
 
 
-def export_onnx(policy, out: str | Path) -> tuple[Path, Path]:
-    """Write the step graph to ``out`` and the goal encoder next to it; returns both paths."""
+def export_onnx(policy, out: str | Path, paired: bool = False) -> tuple[Path, Path]:
+    """Write the step graph to ``out`` and the goal encoder next to it; returns both paths.
+
+    ``paired``: the observation stream and the node encoder as one double-width network (``StepCore``);
+    off by default, because it measured within noise of two streams and it removes the independent
+    branches that ``OnnxPolicy(parallel=True)`` runs at once."""
     import onnx
 
     policy = policy.eval()
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    goal_enc, step = GoalEncoder(policy).eval(), StepCore(policy).eval()
+    goal_enc, step = GoalEncoder(policy).eval(), StepCore(policy, paired).eval()
     obs = _example(policy, 2)
     device = obs["rgb"].device
     state = policy.initial_state(2, device)

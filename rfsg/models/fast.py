@@ -16,6 +16,7 @@ policy contract of docs/architecture.md. Both modules take plain tensors, which 
 
 from __future__ import annotations
 
+import copy
 import warnings
 
 import torch
@@ -24,6 +25,7 @@ from torch.distributions import Categorical
 
 from rfsg.models.encoder import images_to_float
 from rfsg.models.policy import RFSGPolicy
+from rfsg.models.resnet import ResNet9, space_to_depth
 from rfsg.models.scene_graph import IMAGE_FEATURE_DIM
 
 STEP_INPUTS = ("rgb", "detections", "num_detections", "prev_actions", "masks")
@@ -77,15 +79,56 @@ class GoalEncoder(nn.Module):
         return tuple(out)
 
 
+def _paired(a: nn.Module, b: nn.Module) -> nn.Module:
+    """One module computing ``a`` on channels [0, C) and ``b`` on [C, 2C): convolutions with twice the
+    groups, GroupNorm with twice the groups (the same channel sets per group), other layers as they are."""
+    if isinstance(a, nn.Conv2d):
+        c = nn.Conv2d(2 * a.in_channels, 2 * a.out_channels, a.kernel_size, a.stride, a.padding,
+                      groups=2 * a.groups, bias=a.bias is not None)
+        c.weight.data = torch.cat([a.weight.data, b.weight.data])
+        if a.bias is not None:
+            c.bias.data = torch.cat([a.bias.data, b.bias.data])
+        return c
+    if isinstance(a, nn.GroupNorm):
+        g = nn.GroupNorm(2 * a.num_groups, 2 * a.num_channels, a.eps)
+        g.weight.data, g.bias.data = torch.cat([a.weight.data, b.weight.data]), torch.cat([a.bias.data, b.bias.data])
+        return g
+    if isinstance(a, nn.Sequential):
+        return nn.Sequential(*[_paired(x, y) for x, y in zip(a, b)])
+    return copy.deepcopy(a)
+
+
+class PairedStreams(nn.Module):
+    """The observation stream and the scene graph's node encoder as one ResNet9 of twice the width
+    (batched encoders: one call per layer instead of two). A copy of the weights at construction."""
+
+    def __init__(self, obs: ResNet9, node: ResNet9):
+        super().__init__()
+        self.stem = _paired(nn.Sequential(*obs.stem[1:]), nn.Sequential(*node.stem[1:]))
+        self.stages = nn.ModuleList()
+        for a, b in zip(obs.stages, node.stages):
+            block = copy.deepcopy(a)
+            block.convs = _paired(a.convs, b.convs)
+            if a.downsample is not None:
+                block.downsample = _paired(a.downsample, b.downsample)
+            self.stages.append(block)
+
+
 class StepCore(nn.Module):
     """One step from the goal cache: ``(*STEP_INPUTS, *state, *goal cache)`` -> ``(logits, value, *new state)``,
-    with the state in ``graph_state_names`` order."""
+    with the state in ``graph_state_names`` order.
 
-    def __init__(self, policy: RFSGPolicy):
+    ``paired``: run the observation stream and the node encoder as one double-width network
+    (``PairedStreams``); it pays under onnxruntime (~15 % of the two streams), not in eager torch.
+    """
+
+    def __init__(self, policy: RFSGPolicy, paired: bool = False):
         super().__init__()
         self.policy = policy
         self.state_names = graph_state_names(policy)
         self.cache_names = goal_cache_names(policy)
+        sg = policy.encoder.scene_graph
+        self.paired = PairedStreams(policy.encoder.obs, sg.node_encoder.resnet) if paired and sg is not None else None
 
     def forward(self, rgb, detections, num_detections, prev_actions, masks, *tensors):
         p, enc = self.policy, self.policy.encoder
@@ -94,14 +137,14 @@ class StepCore(nn.Module):
         cache = dict(zip(self.cache_names, tensors[k:]))
         norm = enc.normalizer
         x = images_to_float(rgb, enc.resolution, "rgb")
-        u = enc.obs.stem((x - norm._mean[:, :3]) * torch.rsqrt(norm._var[:, :3].clamp_min(1e-2)))
-        for i, stage in enumerate(enc.obs.stages):
-            u = stage(u)
-            w1 = cache.get(f"goal_w1_{i}")
-            u = (u if w1 is None else w1 * u) + cache[f"goal_t2_{i}"]
+        x = (x - norm._mean[:, :3]) * torch.rsqrt(norm._var[:, :3].clamp_min(1e-2))
+        if self.paired is None:
+            u, image = self._obs_stream(x, cache), None
+        else:
+            u, image = self._paired_streams(x, rgb, cache)
         new_graph = ()
         if enc.scene_graph is not None:
-            h_graph, mem = self._graph(rgb, detections, num_detections, masks, state, cache["goal_node"])
+            h_graph, mem = self._graph(rgb, detections, num_detections, masks, state, cache["goal_node"], image)
             f_env = (cache["goal_gate"] * h_graph)[:, :, None, None].expand(-1, -1, *u.shape[2:])  # Eq. 16
             if "goal_residual" in cache:
                 f_env = f_env + cache["goal_residual"]
@@ -112,11 +155,34 @@ class StepCore(nn.Module):
         out, rnn = p.core.step(torch.cat([visual, prev], dim=-1), state["rnn"], masks)
         return (p.actor(out), p.critic(out), rnn, *new_graph)
 
-    def _graph(self, rgb, detections, num_detections, masks, state, goal_node):
-        """SceneGraph.step with the goal node taken from the cache."""
+    @staticmethod
+    def _fuse(u, cache, i):
+        w1 = cache.get(f"goal_w1_{i}")
+        return (u if w1 is None else w1 * u) + cache[f"goal_t2_{i}"]  # Eq. 1 with the cached goal terms
+
+    def _obs_stream(self, x, cache):
+        obs = self.policy.encoder.obs
+        u = obs.stem(x)
+        for i, stage in enumerate(obs.stages):
+            u = self._fuse(stage(u), cache, i)
+        return u
+
+    def _paired_streams(self, x, rgb, cache):
+        """-> (fused observation features, F_Image of the node encoder)."""
+        node = self.policy.encoder.scene_graph.node_encoder
+        y = (rgb.permute(0, 3, 1, 2).float() / 255.0 - node.mean) * torch.rsqrt(node.var.clamp_min(1e-2))
+        z = self.paired.stem(torch.cat([space_to_depth(x, 4), space_to_depth(y, 4)], dim=1))
+        for i, stage in enumerate(self.paired.stages):
+            u, n = stage(z).chunk(2, dim=1)
+            z = torch.cat([self._fuse(u, cache, i), n], dim=1)
+        u, n = z.chunk(2, dim=1)
+        return u, n.mean((2, 3))
+
+    def _graph(self, rgb, detections, num_detections, masks, state, goal_node, image=None):
+        """SceneGraph.step with the goal node taken from the cache (and F_Image, when already computed)."""
         sg = self.policy.encoder.scene_graph
         start = masks.view(-1) < 0.5
-        image = sg.node_encoder(rgb).float()
+        image = (sg.node_encoder(rgb) if image is None else image).float()
         with torch.autocast(rgb.device.type, enabled=False):
             obs_node = torch.cat([image, sg.instance(detections, num_detections)], dim=-1)
             mem = sg.memory.reset({k: v for k, v in state.items() if k != "rnn"}, masks)
@@ -190,12 +256,13 @@ class FastPolicy(CachedGoalPolicy):
     ``channels_last``: NHWC convolutions. ``bf16``: CPU/GPU autocast to bfloat16 for the networks
     (the graph memory stays float32; outputs then differ from fp32 by ~1e-2 relative). ``compile``:
     ``torch.compile`` the step (and goal encoder); on a compile error it warns and stays eager.
+    ``paired``: ``StepCore(paired=True)`` (a copy of the weights: rebuild after changing the policy).
     """
 
     def __init__(self, policy: RFSGPolicy, *, channels_last: bool = False, bf16: bool = False,
-                 compile: bool = False, freezing: bool = True):
+                 compile: bool = False, freezing: bool = True, paired: bool = False):
         self.policy = policy.eval()
-        self.goal_encoder, self.step_core = GoalEncoder(policy).eval(), StepCore(policy).eval()
+        self.goal_encoder, self.step_core = GoalEncoder(policy).eval(), StepCore(policy, paired).eval()
         self.state_names, self.cache_names = self.step_core.state_names, self.step_core.cache_names
         self.channels_last, self.bf16 = channels_last, bf16
         if channels_last:

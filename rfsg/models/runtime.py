@@ -392,7 +392,8 @@ def ablations(resolution: int = 128, threads: int = 1, rounds: int = 5, n1: int 
     encoding; ``channels_last`` and ``bf16`` on the fast path; ``incremental graph update`` vs
     recomputing the whole adjacency (Eq. 14) after the insertions; ``node features once per frame``:
     the frame alone through the node encoder vs frame and goal every step (the official code's
-    two calls).
+    two calls); ``batched encoders``: the observation stream and the node encoder as one
+    double-width onnxruntime graph vs two.
     """
     import torch
 
@@ -452,6 +453,18 @@ def ablations(resolution: int = 128, threads: int = 1, rounds: int = 5, n1: int 
 
     cells[("node features once per frame", "frame only (ours)")] = frame_only
     cells[("node features once per frame", "frame + goal every step (official)")] = frame_and_goal
+    if importlib.util.find_spec("onnxruntime") is not None:
+        import tempfile
+
+        from rfsg.models.export import OnnxPolicy, export_onnx
+
+        tmp = tempfile.mkdtemp()
+        for paired in (False, True):
+            path = Path(tmp) / f"paired_{paired}.onnx"
+            export_onnx(ref, path, paired=paired)
+            name = "one double-width network (paired)" if paired else "two networks"
+            cells[("batched encoders (onnx)", name)] = Stepper(OnnxPolicy(path, threads=threads), 1, resolution, cpu,
+                                                              100, no_grad=True)
     times, cpu_t = _measure(cells, rounds, {k: n1 for k in cells}, cpu)
     return [{"ablation": a, "variant": v, "threads": threads, "median_ms": 1e3 * statistics.median(times[(a, v)]),
              "p90_ms": 1e3 * _quantile(times[(a, v)], 0.9), "cpu_ms": 1e3 * statistics.median(cpu_t[(a, v)])}

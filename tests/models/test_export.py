@@ -79,3 +79,10 @@ def test_runner_errors_name_the_fix(tmp_path):
     torch.onnx.export(lin, (torch.zeros(1, 2),), str(goal_path(bare)), dynamo=False)
     with pytest.raises(ValueError, match="rfsg export --onnx"):
         OnnxPolicy(bare)
+
+
+def test_paired_export_matches_torch(rfsg_export, tmp_path):
+    policy, _, _ = rfsg_export
+    path = tmp_path / "paired.onnx"
+    export_onnx(policy, path, paired=True)
+    assert parity_check(policy, path, steps=8) <= 1e-4

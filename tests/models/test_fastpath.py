@@ -95,3 +95,9 @@ def test_bf16_close_to_fp32_and_memory_stays_fp32():
     scale = s_ref["rnn"].abs().max()
     assert (s["rnn"] - s_ref["rnn"]).abs().max() < 0.05 * scale
     assert (v - v_ref).abs().max() < 0.05 * v_ref.abs().max() + 1e-3
+
+
+def test_paired_streams_match_reference():
+    """Batched encoders: the observation stream and the node encoder as one double-width network."""
+    ref = build_policy(make_cfg("rfsg", RES, graph_goal_residual=True)).eval()
+    assert _rollout(ref, FastPolicy(ref, paired=True), steps=8) < 1e-5
