@@ -107,8 +107,8 @@ def load_policy(path, device):
     from rfsg.rl.checkpoint import load_policy as _load
 
     if not Path(path).is_file():
-        raise CheckpointError(f"checkpoint not found: {path} (train one with `rfsg train`, or use "
-                              f"--agent oracle / --agent random, which need none)")
+        raise CheckpointError(f"checkpoint not found: {path} (train one with `rfsg train`; "
+                              f"`rfsg eval --agent oracle` or `--agent random` needs none)")
     return _load(path, device)
 
 

@@ -133,6 +133,9 @@ def evaluate(cfg: Config, policy=None, *, checkpoint: str | None = None, out: st
     from rfsg.eval.runner import run_episodes
 
     ec = cfg.eval
+    if (ec.video or ec.maps) and cfg.env.backend != "miniworld":
+        raise ConfigError("--video and --maps draw the MiniWorld floor plans (rfsg.envs.maps); with "
+                          f"env.backend={cfg.env.backend} run without them")
     rc = run_config(cfg)
     out_dir = Path(out or Path(ec.out_dir) / f"{ec.agent}-{ec.split}-{ec.difficulty}")
     agent = make_agent(ec.agent, cfg, resolve_device(cfg.device), policy)
