@@ -10,6 +10,5 @@ env:
     task_config: benchmark/nav/imagenav/imagenav_hm3d.yaml
     dataset_type: ImageNav-v1
     data_path: data/datasets/imagenav/hm3d/v1/{split}/{split}.json.gz
-    split_names: {}
 eval:
   split: val_easy
