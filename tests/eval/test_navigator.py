@@ -109,3 +109,18 @@ def test_too_many_detections_keep_the_most_confident(nav):
     det = np.array([[0.0, 0.0, 0.5, 0.5, (i + 1) / (K + 5), 0] for i in range(K + 4)], np.float32)
     padded, count = nav._detections(det)
     assert count[0, 0] == K and np.allclose(padded[0, :, 4], sorted(det[:, 4], reverse=True)[:K])
+
+
+def test_seeded_sampling_is_reproducible(random_checkpoint):
+    policy, _ = load_policy(random_checkpoint, torch.device("cpu"))
+    goal, *obs = frames(12, seed=5)
+
+    def run(seed):
+        agent = PolicyAgent(policy, torch.device("cpu"), deterministic=False, seed=seed)
+        agent.reset(1)
+        return [int(agent.act({"rgb": o[None], "imagegoal": goal[None], "detections": np.zeros((1, 16, 6), np.float32),
+                               "num_detections": np.zeros((1, 1), np.int64)}, np.array([t == 0]))[0])
+                for t, o in enumerate(obs)]
+
+    assert run(1) == run(1)
+    assert any(run(1) != run(s) for s in (2, 3, 4))
