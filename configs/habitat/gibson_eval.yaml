@@ -1,5 +1,6 @@
 # Gibson ImageNav evaluation: the Mezghani test split (14 unseen scenes, stored as val/), 500 steps
-# per episode, every episode once. Same agent and simulator settings as gibson.yaml.
+# per episode, every episode once. Same agent and simulator settings as gibson.yaml. With a
+# checkpoint its own env settings apply (docs/habitat.md, section 5); this file serves --agent oracle/random.
 base: gibson.yaml
 env:
   split: test

@@ -1,8 +1,8 @@
 # Cross-domain test (paper Tab. "trained on Gibson, validated on HM3D"): a Gibson-trained agent on the
-# HM3D ImageNav episodes without fine-tuning. Run once per difficulty:
-#   rfsg eval --config configs/habitat/hm3d_eval.yaml --checkpoint C eval.split=val_easy
-#   (then val_medium, val_hard). ImageNav-v1 episodes, one content/ file per scene; the difficulty of
-#   each episode is its split's suffix.
+# HM3D ImageNav episodes without fine-tuning, once per split val_easy, val_medium, val_hard
+# (ImageNav-v1, one content/ file per scene; an episode's difficulty is its split's suffix).
+# With a checkpoint, pass the env.habitat keys below as overrides (docs/habitat.md, section 5);
+# this file serves the reference agents: rfsg eval --config configs/habitat/hm3d_eval.yaml --agent oracle
 base: gibson_eval.yaml
 env:
   split: val_easy
