@@ -157,10 +157,15 @@ def load_policy(path: str | Path, device) -> tuple[nn.Module, "object"]:
     return policy.to(device).eval(), cfg
 
 
-def init_from(model: nn.Module, path: str | Path, skip_substring: str = "action") -> tuple[list[str], list[str]]:
+# The official filter drops every key containing "action" (prev_action_embedding, action_distribution);
+# our action head is named "actor".
+ACTION_DEPENDENT = ("action", "actor.")
+
+
+def init_from(model: nn.Module, path: str | Path, skip: tuple[str, ...] = ACTION_DEPENDENT) -> tuple[list[str], list[str]]:
     """Load the tensors of another run that fit ``model`` (official RFSG fine-tuning from FGPrompt).
 
-    Like the official trainer, every key containing ``skip_substring`` (the previous-action embedding
+    Like the official trainer, every key containing one of ``skip`` (the previous-action embedding
     and the action head, which depend on the action space) is skipped; so is anything whose shape
     differs or that the model does not have. Returns ``(loaded, skipped)`` key lists, skipped keys with
     the reason.
@@ -169,7 +174,7 @@ def init_from(model: nn.Module, path: str | Path, skip_substring: str = "action"
     own = model.state_dict()
     loaded, skipped, keep = [], [], {}
     for k, v in state.items():
-        if skip_substring and skip_substring in k:
+        if any(s in k for s in skip):
             skipped.append(f"{k} (action-dependent)")
         elif k not in own:
             skipped.append(f"{k} (not in this model)")

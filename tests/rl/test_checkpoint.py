@@ -81,3 +81,57 @@ def test_not_a_checkpoint(tmp_path):
         ck.load_checkpoint(tmp_path / "a.pt")
     with pytest.raises(ck.CheckpointError, match="checkpoint not found"):
         ck.load_checkpoint(tmp_path / "b.pt")
+
+
+def _policy_ckpt(tmp_path, fusion, **model):
+    from rfsg.config import config_to_dict, load_config
+    from rfsg.models import build_policy
+
+    overrides = [f"model.fusion={fusion}", "env.resolution=64", "device=cpu",
+                 *[f"model.{k}={str(v).lower()}" for k, v in model.items()]]
+    cfg = load_config(None, overrides)
+    torch.manual_seed(1)
+    policy = build_policy(cfg)
+    path = tmp_path / f"{fusion}.pt"
+    ck.atomic_save({"model": policy.state_dict(), "config": config_to_dict(cfg)}, path)
+    return policy, cfg, path
+
+
+def test_load_policy_roundtrip_and_real_mismatch(tmp_path):
+    from rfsg.models import build_policy
+
+    film, film_cfg, path = _policy_ckpt(tmp_path, "film", scene_graph=False, distill=False)
+    loaded, cfg = ck.load_policy(path, "cpu")
+    assert cfg == film_cfg and not loaded.training
+    assert all(torch.equal(v, loaded.state_dict()[k]) for k, v in film.state_dict().items())
+    rfsg_policy = build_policy(load_config_for("rfsg"))
+    with pytest.raises(ck.CheckpointError, match=r"missing from checkpoint: encoder\.fusions\.0\."):
+        ck.load_model_state(rfsg_policy, torch.load(path, weights_only=False)["model"], source=str(path))
+
+
+def load_config_for(fusion):
+    from rfsg.config import load_config
+
+    return load_config(None, [f"model.fusion={fusion}", "env.resolution=64", "device=cpu"])
+
+
+def test_init_from_film_into_rfsg_like_the_official_pipeline(tmp_path):
+    """RFSG fine-tunes from FGPrompt's FiLM checkpoint: streams, GRU, visual fc load; actions and FiLM do not."""
+    from rfsg.models import build_policy
+    from rfsg.rl.trainer import reset_critic
+
+    film, _, path = _policy_ckpt(tmp_path, "film", scene_graph=False, distill=False)
+    torch.manual_seed(2)
+    target = build_policy(load_config_for("rfsg"))
+    loaded, skipped = ck.init_from(target, path)
+    reset_critic(target)
+    own = target.state_dict()
+    assert any(k.startswith("encoder.obs.") for k in loaded) and any(k.startswith("encoder.goal.") for k in loaded)
+    assert any(k.startswith("core.") for k in loaded) and "encoder.normalizer._mean" in loaded
+    for k in loaded:
+        if not k.startswith("critic."):  # loaded, then re-initialised
+            assert torch.equal(own[k], film.state_dict()[k])
+    assert any(s.startswith("prev_action_embedding.weight (action-dependent)") for s in skipped)
+    assert any(s.startswith("encoder.fusions.0.") and "not in" in s for s in skipped)
+    assert not torch.equal(own["critic.weight"], film.state_dict()["critic.weight"])
+    assert not any(k.startswith(("actor.", "prev_action")) for k in loaded)
