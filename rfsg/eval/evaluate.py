@@ -7,16 +7,10 @@ import time
 from pathlib import Path
 
 from rfsg.config import Config, ConfigError, config_from_dict, config_to_dict, load_config, parse_overrides
+from rfsg.config import _merge
 from rfsg.eval.metrics import DIFFICULTIES, format_table, summarize, write_csv, write_json
 
 ACTION_SET = ("STOP", "MOVE_FORWARD", "TURN_LEFT", "TURN_RIGHT", "MOVE_BACKWARD")
-
-
-def _merge(base: dict, top: dict) -> dict:
-    out = dict(base)
-    for k, v in top.items():
-        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
 
 
 def resolve_config(args):
@@ -50,12 +44,13 @@ def resolve_config(args):
             extra["eval"]["agent"] = agent = "policy"
         from rfsg.eval.agents import load_policy
 
-        base = Config()
-        device = resolve_device(extra.get("device", base.device))
+        # The device is this run's (default auto), not the one the checkpoint was trained on.
+        device = resolve_device(extra.get("device", Config().device))
         policy, ckpt_cfg = load_policy(args.checkpoint, device)
         # Keep the checkpoint's model and env; the run's own eval section and flags apply on top.
         data = config_to_dict(ckpt_cfg)
         data["eval"] = config_to_dict(Config())["eval"]
+        data["device"] = str(device)
         cfg = config_from_dict(_merge(data, extra))
         if agent != "policy":
             policy = None
