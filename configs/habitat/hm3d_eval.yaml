@@ -7,7 +7,6 @@ base: gibson_eval.yaml
 env:
   split: val_easy
   habitat:
-    task_config: benchmark/nav/imagenav/imagenav_hm3d.yaml
     dataset_type: ImageNav-v1
     data_path: data/datasets/imagenav/hm3d/v1/{split}/{split}.json.gz
 eval:

@@ -83,9 +83,10 @@ def _goal_sensor_class():
 
 
 def _backward_action_class():
-    """MOVE_BACKWARD (the paper's fifth action): habitat-sim's agent has only 4 actions, so step the
-    agent ``forward_step_size`` along +z of its frame through the navmesh filter (which slides or
-    stops according to ``allow_sliding``) and render there."""
+    """MOVE_BACKWARD (the paper's fifth action). habitat-sim's agent has only the four habitat actions,
+    so this moves the agent ``forward_step_size`` along +z of its own frame (forward is -z) through the
+    navmesh, sliding or stopping as ``allow_sliding`` says, and flags a collision the way habitat's
+    velocity action does, so the Collisions measure counts it."""
     import numpy as np
     from habitat.core.embodied_task import SimulatorTaskAction
     from habitat.utils.geometry_utils import quaternion_rotate_vector
@@ -97,10 +98,17 @@ def _backward_action_class():
         def step(self, *args, **kwargs):
             sim = self._sim
             state = sim.get_agent_state()
+            start = np.asarray(state.position, dtype=np.float64)
             step = float(sim.habitat_config.forward_step_size)
-            target = state.position + quaternion_rotate_vector(state.rotation, np.array([0.0, 0.0, step]))
-            end = sim.step_filter(state.position, target)
-            sim.set_agent_state(end, state.rotation, reset_sensors=False)
-            return sim.get_observations_at()
+            target = start + quaternion_rotate_vector(state.rotation, np.array([0.0, 0.0, step]))
+            allow_sliding = bool(sim.habitat_config.habitat_sim_v0.allow_sliding)
+            move = sim.pathfinder.try_step if allow_sliding else sim.pathfinder.try_step_no_sliding
+            end = np.asarray(move(start, target), dtype=np.float64)
+            # moved less than asked: blocked (habitat's test, with its tolerance)
+            collided = float(np.sum((end - start) ** 2)) + 1e-5 < float(np.sum((target - start) ** 2))
+            sim.set_agent_state(end.tolist(), state.rotation, reset_sensors=False)
+            obs = sim.get_observations_at()
+            sim._prev_sim_obs["collided"] = collided
+            return obs
 
     return RFSGMoveBackwardAction
