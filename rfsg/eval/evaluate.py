@@ -147,9 +147,21 @@ def evaluate(cfg: Config, policy=None, *, checkpoint: str | None = None, out: st
     t0 = time.time()
     own = envs is None
     envs = make_eval_envs(cfg, episodes) if own else envs
+    from tqdm import tqdm
+
+    bar = tqdm(total=len(episodes), unit="episode", disable=quiet, leave=False)
+    successes = []
+
+    def progress(run):
+        successes.append(run.result.success)
+        bar.set_postfix_str(f"SR {100 * sum(successes) / len(successes):.0f}%")
+        bar.update(1)
+
     try:
-        runs = run_episodes(agent, rc, episodes, envs, record_paths=ec.maps, recorder_factory=factory)
+        runs = run_episodes(agent, rc, episodes, envs, record_paths=ec.maps, recorder_factory=factory,
+                            progress=progress)
     finally:
+        bar.close()
         if own:
             envs.close()
     elapsed = time.time() - t0
