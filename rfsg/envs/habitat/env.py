@@ -17,6 +17,7 @@ import gymnasium as gym
 import numpy as np
 
 from rfsg.envs.habitat.adapter import (
+    COCO_CLASSES,
     adapt_observation,
     angle_between_quaternions,
     coco_class_of,
@@ -119,7 +120,8 @@ class HabitatImageNavEnv(gym.Env):
         self.observation_space = gym.spaces.Dict({
             "rgb": image,
             "imagegoal": image,
-            "detections": gym.spaces.Box(0.0, np.inf, (k, 6), np.float32),
+            "detections": gym.spaces.Box(0.0, np.tile(np.array([1, 1, 1, 1, 1, self._max_class()], np.float32), (k, 1)),
+                                         dtype=np.float32),
             "num_detections": gym.spaces.Box(0, k, (1,), np.int64),
         })
         self.action_space = gym.spaces.Discrete(int(env_cfg.num_actions))
@@ -127,6 +129,11 @@ class HabitatImageNavEnv(gym.Env):
         self._scene_of_classes = None
         self._follower = None
         self._last_rgb = None
+
+    def _max_class(self) -> int:
+        """Largest class id: the detector's vocabulary, else COCO's 80 classes (semantic boxes map to them)."""
+        names = getattr(self.detector, "names", None)
+        return len(names) - 1 if names else max(COCO_CLASSES.values())
 
     @property
     def habitat_env(self):
