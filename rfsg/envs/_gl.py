@@ -91,3 +91,76 @@ def _install_fast_texture_loader(texture_cls) -> None:
         return _GLTexture(tex_id.value, img.width, img.height)
 
     texture_cls.load = classmethod(load)
+
+
+class Framebuffer:
+    """An RGBA8 + depth/stencil render target with MiniWorld's FrameBuffer interface (``bind``, ``resolve``).
+
+    MiniWorld renders into a float (RGBA32F) multisample texture and also resolves the depth buffer;
+    8-bit colour and a colour-only resolve cost llvmpipe about a third less for the same image
+    (mean pixel difference 0.008/255). The stencil buffer carries per-pixel object ids (``read_ids``)."""
+
+    def __init__(self, width: int, height: int, samples: int = 4):
+        import numpy as np
+        from pyglet import gl
+
+        self.width, self.height, self.samples = width, height, samples
+        self.draw_fbo = self._make(samples)
+        self.read_fbo = self._make(1) if samples > 1 else self.draw_fbo
+        self._rgb = np.zeros((height, width, 3), np.uint8)
+        self._ids = np.zeros((height, width), np.uint8)
+        gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, 0)
+
+    def _make(self, samples: int):
+        from pyglet import gl
+
+        fbo = gl.GLuint(0)
+        gl.glGenFramebuffers(1, ctypes.byref(fbo))
+        gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, fbo)
+        for fmt, attachment in ((gl.GL_RGBA8, gl.GL_COLOR_ATTACHMENT0), (gl.GL_DEPTH24_STENCIL8, gl.GL_DEPTH_STENCIL_ATTACHMENT)):
+            rb = gl.GLuint(0)
+            gl.glGenRenderbuffers(1, ctypes.byref(rb))
+            gl.glBindRenderbuffer(gl.GL_RENDERBUFFER, rb)
+            if samples > 1:
+                gl.glRenderbufferStorageMultisample(gl.GL_RENDERBUFFER, samples, fmt, self.width, self.height)
+            else:
+                gl.glRenderbufferStorage(gl.GL_RENDERBUFFER, fmt, self.width, self.height)
+            gl.glFramebufferRenderbuffer(gl.GL_FRAMEBUFFER, attachment, gl.GL_RENDERBUFFER, rb)
+        status = gl.glCheckFramebufferStatus(gl.GL_FRAMEBUFFER)
+        if status != gl.GL_FRAMEBUFFER_COMPLETE:
+            raise RendererUnavailable(f"OpenGL framebuffer incomplete (status {status:#x}, {samples} samples)")
+        return fbo
+
+    def bind(self) -> None:
+        from pyglet import gl
+
+        gl.glEnable(gl.GL_MULTISAMPLE)
+        gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, self.draw_fbo)
+        gl.glViewport(0, 0, self.width, self.height)
+
+    def _read(self, bit, fmt, kind, out):
+        import numpy as np
+        from pyglet import gl
+
+        if self.samples > 1:
+            gl.glBindFramebuffer(gl.GL_READ_FRAMEBUFFER, self.draw_fbo)
+            gl.glBindFramebuffer(gl.GL_DRAW_FRAMEBUFFER, self.read_fbo)
+            gl.glBlitFramebuffer(0, 0, self.width, self.height, 0, 0, self.width, self.height, bit, gl.GL_NEAREST)
+        gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, self.read_fbo)
+        gl.glPixelStorei(gl.GL_PACK_ALIGNMENT, 1)
+        gl.glReadPixels(0, 0, self.width, self.height, fmt, kind, out.ctypes.data_as(ctypes.POINTER(gl.GLubyte)))
+        gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, 0)
+        return np.ascontiguousarray(out[::-1])  # OpenGL rows start at the bottom
+
+    def resolve(self):
+        """The rendered image as a new (H, W, 3) uint8 array, top row first."""
+        from pyglet import gl
+
+        return self._read(gl.GL_COLOR_BUFFER_BIT, gl.GL_RGB, gl.GL_UNSIGNED_BYTE, self._rgb)
+
+    def read_ids(self):
+        """The stencil buffer (H, W) uint8, top row first: the id written by the front-most fragment of each pixel
+        (one sample per pixel: multisample resolves of stencil take a sample, never an average)."""
+        from pyglet import gl
+
+        return self._read(gl.GL_STENCIL_BUFFER_BIT, gl.GL_STENCIL_INDEX, gl.GL_UNSIGNED_BYTE, self._ids)

@@ -43,11 +43,9 @@ class EnvConfig:
     max_detections: int = 16
     """K: the detections observation is a K x 6 array (x1, y1, x2, y2, confidence, class id)."""
     detections: bool = True
-    """Render ground-truth detections each step; false leaves the detections observation all zeros (saves ~0.3 ms/step)."""
-    detection_resolution: int = 32
-    """Side in pixels of the instance-id buffer the boxes come from (cheap; boxes are refined by the projected 3D box)."""
-    det_min_pixels: int = 1
-    """Objects covering fewer id-buffer pixels than this are not detected."""
+    """Read ground-truth detections each step; false leaves the detections observation all zeros."""
+    det_min_pixels: int = 2
+    """Objects covering fewer pixels of the observation than this are not detected."""
     det_box_jitter: float = 0.0
     """Noise: std of each box edge as a fraction of the box width/height."""
     det_miss_rate: float = 0.0

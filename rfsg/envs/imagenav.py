@@ -14,6 +14,7 @@ import dataclasses
 import difflib
 import io
 import math
+import types
 from pathlib import Path
 
 import gymnasium as gym
@@ -21,15 +22,16 @@ import numpy as np
 from gymnasium import spaces
 
 from rfsg.envs import task
-from rfsg.envs._gl import import_miniworld
+from rfsg.envs._gl import Framebuffer, import_miniworld
 from rfsg.envs.config import EnvConfig
-from rfsg.envs.detections import IdPass, apply_noise, pack
+from rfsg.envs.detections import apply_noise, boxes_from_ids, pack
 from rfsg.envs.episodes import Episode, load_episodes, sample_episode, scene_indices
 from rfsg.envs.geodesic import FreeSpace
 from rfsg.envs.scenes import CLASSES, DOOR_HEIGHT, WALL_HEIGHT, Scene, get_scene, make_scene
 
 import_miniworld()
 from miniworld.entity import Agent, Box, MeshEnt  # noqa: E402
+from pyglet import gl  # noqa: E402
 from miniworld.miniworld import MiniWorldEnv  # noqa: E402
 from miniworld.params import DEFAULT_PARAMS  # noqa: E402
 
@@ -100,11 +102,12 @@ class ImageNavEnv(MiniWorldEnv):
         params.set("turn_step", cfg.turn_angle)
         params.set("cam_fov_y", cfg.hfov)  # square images: vertical FOV = horizontal FOV
         params.set("cam_height", cfg.camera_height)
-        # MiniWorld prints "Falling back to num_samples=4" (llvmpipe's MSAA limit) for each framebuffer.
+        # MiniWorld's own framebuffers go unused (see Framebuffer): keep them tiny, and quiet about
+        # "Falling back to num_samples=4" (llvmpipe's MSAA limit).
         with contextlib.redirect_stdout(io.StringIO()):
-            super().__init__(max_episode_steps=cfg.max_steps, obs_width=cfg.resolution, obs_height=cfg.resolution,
-                             window_width=cfg.resolution, window_height=cfg.resolution, params=params,
-                             domain_rand=False, render_mode=render_mode)
+            super().__init__(max_episode_steps=cfg.max_steps, obs_width=8, obs_height=8, window_width=8,
+                             window_height=8, params=params, domain_rand=False, render_mode=render_mode)
+        self.obs_fb = Framebuffer(cfg.resolution, cfg.resolution, samples=4)
         self._in_init = False
         self.action_space = spaces.Discrete(cfg.num_actions)
         img = spaces.Box(0, 255, (cfg.resolution, cfg.resolution, 3), np.uint8)
@@ -115,8 +118,6 @@ class ImageNavEnv(MiniWorldEnv):
                                      (cfg.max_detections, 6), np.float32),
             "num_detections": spaces.Box(0, cfg.max_detections, (1,), np.int64),
         })
-        with contextlib.redirect_stdout(io.StringIO()):
-            self._id_pass = IdPass(self, cfg.detection_resolution)
         self._noise_rng = np.random.default_rng(0)
 
     # ------------------------------------------------------------------ scenes
@@ -143,6 +144,7 @@ class ImageNavEnv(MiniWorldEnv):
             self.place_entity(ent, pos=np.array([o.x, 0.0, o.z]), dir=o.dir)
             ent.randomize(self.params, None)
             self._objects.append((ent, o.class_id))
+        self._class_ids = np.array([c for _, c in self._objects], np.float64)
         self.params.sample_many(None, self, ["sky_color", "light_pos", "light_color", "light_ambient"])
         min_x, max_x, min_z, max_z = scene.bounds
         self.light_pos = [(min_x + max_x) / 2, 2.5, (min_z + max_z) / 2]
@@ -150,7 +152,6 @@ class ImageNavEnv(MiniWorldEnv):
         self.min_x, self.max_x, self.min_z, self.max_z = min_x, max_x, min_z, max_z
         self.agent.randomize(self.params, None)
         self._render_static()
-        self._id_pass.compile(self._objects)
         self._space = FreeSpace(scene, self.cfg.agent_radius, self.cfg.geodesic_cell_size)
 
     def _gen_static_data(self):
@@ -278,15 +279,70 @@ class ImageNavEnv(MiniWorldEnv):
     _list_owner = None  # the env whose scene is in MiniWorld's display list 1 (shared by all contexts of a process)
 
     def _render_static(self):
-        super()._render_static()
+        """MiniWorld's static display list, with each object's id (index + 1) written to the stencil buffer."""
+        stencil_id = {id(ent): k + 1 for k, (ent, _) in enumerate(self._objects)}
+        gl.glDeleteLists(1, 1)
+        gl.glNewList(1, gl.GL_COMPILE)
+        gl.glLightfv(gl.GL_LIGHT0, gl.GL_POSITION, (gl.GLfloat * 4)(*self.light_pos, 1))
+        gl.glLightfv(gl.GL_LIGHT0, gl.GL_AMBIENT, (gl.GLfloat * 4)(*self.light_ambient))
+        gl.glLightfv(gl.GL_LIGHT0, gl.GL_DIFFUSE, (gl.GLfloat * 4)(*self.light_color))
+        gl.glEnable(gl.GL_LIGHTING)
+        gl.glEnable(gl.GL_LIGHT0)
+        gl.glShadeModel(gl.GL_SMOOTH)
+        gl.glEnable(gl.GL_COLOR_MATERIAL)
+        gl.glColorMaterial(gl.GL_FRONT_AND_BACK, gl.GL_AMBIENT_AND_DIFFUSE)
+        gl.glEnable(gl.GL_TEXTURE_2D)
+        gl.glStencilFunc(gl.GL_ALWAYS, 0, 0xFF)
+        for room in self.rooms:
+            room._render()
+        for ent in self.entities:
+            gl.glStencilFunc(gl.GL_ALWAYS, stencil_id.get(id(ent), 0), 0xFF)
+            ent.render()
+        gl.glStencilFunc(gl.GL_ALWAYS, 0, 0xFF)
+        gl.glEndList()
         ImageNavEnv._list_owner = self
 
     def render_obs(self, frame_buffer=None):
+        """Render the agent's view (MiniWorld's render_obs, plus object ids in the stencil buffer)."""
+        fb = frame_buffer if frame_buffer is not None else self.obs_fb
         if ImageNavEnv._list_owner is not self:  # another env in this process compiled its scene over ours
             self._render_static()
-        return super().render_obs(frame_buffer)
+        self.shadow_window.switch_to()
+        fb.bind()
+        gl.glClearColor(*self.sky_color, 1.0)
+        gl.glClearDepth(1.0)
+        gl.glClearStencil(0)
+        gl.glEnable(gl.GL_STENCIL_TEST)
+        gl.glStencilOp(gl.GL_KEEP, gl.GL_KEEP, gl.GL_REPLACE)
+        gl.glStencilMask(0xFF)
+        gl.glClear(gl.GL_COLOR_BUFFER_BIT | gl.GL_DEPTH_BUFFER_BIT | gl.GL_STENCIL_BUFFER_BIT)
+        gl.glMatrixMode(gl.GL_PROJECTION)
+        gl.glLoadIdentity()
+        gl.gluPerspective(self.agent.cam_fov_y, fb.width / float(fb.height), 0.04, 100.0)
+        gl.glMatrixMode(gl.GL_MODELVIEW)
+        gl.glLoadIdentity()
+        gl.gluLookAt(*self.agent.cam_pos, *(self.agent.cam_pos + self.agent.cam_dir), 0, 1.0, 0.0)
+        gl.glCallList(1)
+        return fb.resolve()
+
+    def ground_truth_boxes(self, render: bool = True) -> np.ndarray:
+        """Ground-truth rows (x1, y1, x2, y2, 1.0, class_id, pixels) of the current view, largest first,
+        before the noise model; ``render=False`` reuses the last rendered frame."""
+        if render:
+            self.render_obs()
+        return self._boxes()
+
+    @property
+    def _id_pass(self):
+        """Deprecated alias kept for code written against the first commit: ``_id_pass.boxes(...)``."""
+        return types.SimpleNamespace(boxes=lambda *args, **kwargs: self.ground_truth_boxes())
 
     # --------------------------------------------------------------- helpers
+    def _boxes(self) -> np.ndarray:
+        if not self._objects:
+            return np.zeros((0, 7), np.float32)
+        return boxes_from_ids(self.obs_fb.read_ids(), self._class_ids, self.cfg.det_min_pixels)
+
     def _angle(self) -> float:
         return task.heading_error(self.agent.dir, self._goal_dir)
 
@@ -295,14 +351,13 @@ class ImageNavEnv(MiniWorldEnv):
 
     def _observe(self) -> dict:
         cfg = self.cfg
-        rows = np.zeros((0, 7), np.float32)
-        if cfg.detections and self._objects:
-            rows = self._id_pass.boxes(self._objects, cfg.hfov, cfg.det_min_pixels)
+        rgb = self.render_obs()
+        rows = self._boxes() if cfg.detections else np.zeros((0, 7), np.float32)
         if cfg.det_box_jitter or cfg.det_miss_rate or cfg.det_false_positives or cfg.det_confidence_noise:
             rows = apply_noise(rows, self._noise_rng, jitter=cfg.det_box_jitter, miss_rate=cfg.det_miss_rate,
                                false_positives=cfg.det_false_positives, confidence_noise=cfg.det_confidence_noise)
         det, n = pack(rows, cfg.max_detections)
-        return {"rgb": self.render_obs(), "imagegoal": self._goal_image.copy(), "detections": det, "num_detections": n}
+        return {"rgb": rgb, "imagegoal": self._goal_image.copy(), "detections": det, "num_detections": n}
 
     @property
     def scene(self) -> Scene:

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from rfsg.envs.detections import apply_noise, pack
+from rfsg.envs.detections import apply_noise, boxes_from_ids, pack
 
 
 @pytest.fixture(scope="module")
@@ -28,6 +28,17 @@ def _rendered_pixels(env, k):
     return np.abs(full - without).max(axis=-1) > 0
 
 
+def _in_horizontal_fov(env):
+    """Objects in front of the agent within the 90 degree horizontal field of view (either may be occluded)."""
+    out = []
+    for k, (ent, _) in enumerate(env._objects):
+        v = ent.pos - env.agent.pos
+        z, x = float(v @ env.agent.dir_vec), float(v @ env.agent.right_vec)
+        if z > 1.3 and abs(x) < z + ent.radius:
+            out.append(k)
+    return out
+
+
 def test_boxes_cover_the_rendered_pixels_and_skip_occluded_objects(env128):
     env = env128
     checked = occluded = 0
@@ -36,28 +47,25 @@ def test_boxes_cover_the_rendered_pixels_and_skip_occluded_objects(env128):
         for _ in range(3):
             obs, *_ = env.step(1)
         rows = obs["detections"][: obs["num_detections"][0]]
-        tan = 1.0  # HFOV 90
-        in_view = env._id_pass.in_frustum(env._objects, tan)
-        visible = 0
-        for k in in_view:
-            mask = _rendered_pixels(env, k)
-            n = int(mask.sum())
-            if n == 0:
-                occluded += 1
-                continue
-            visible += 1
-            if n < 30:  # a sliver can fall between the 32 x 32 id samples
+        ahead = set(_in_horizontal_fov(env))
+        # Objects behind the camera plane cannot show with a 90 degree field of view.
+        front = [k for k, (ent, _) in enumerate(env._objects) if float((ent.pos - env.agent.cam_pos) @ env.agent.dir_vec) > -ent.radius]
+        pixels = {k: _rendered_pixels(env, k) for k in front}
+        counts = {k: int(m.sum()) for k, m in pixels.items()}
+        occluded += sum(1 for k in ahead if counts[k] == 0)
+        # One box per object that shows (MSAA edge pixels may add a few RGB pixels the id sample lacks).
+        assert sum(n >= 10 for n in counts.values()) <= len(rows) <= sum(n > 0 for n in counts.values())
+        for k, mask in pixels.items():
+            if counts[k] < 3:
                 continue
             ys, xs = np.nonzero(mask)
             best = 0.0
             for x1, y1, x2, y2, conf, cls in rows:
-                if int(cls) != env._objects[k][1]:
-                    continue
-                inside = (xs >= x1 * 128 - 1) & (xs < x2 * 128 + 1) & (ys >= y1 * 128 - 1) & (ys < y2 * 128 + 1)
-                best = max(best, inside.mean())
-            assert best >= 0.97, (seed, k, n, best)
+                if int(cls) == env._objects[k][1]:
+                    inside = (xs >= x1 * 128 - 1) & (xs < x2 * 128 + 1) & (ys >= y1 * 128 - 1) & (ys < y2 * 128 + 1)
+                    best = max(best, inside.mean())
+            assert best >= 0.97, (seed, k, counts[k], best)
             checked += 1
-        assert len(rows) <= visible  # no box for an object hidden behind walls or other objects
         if checked >= 12 and occluded >= 2:
             break
     assert checked >= 12 and occluded >= 2, (checked, occluded)
@@ -84,3 +92,12 @@ def test_pack_truncates_to_k():
     assert det.shape == (16, 6) and det.dtype == np.float32 and n.tolist() == [16] and n.dtype == np.int64
     det, n = pack(rows[:3], 16)
     assert n.tolist() == [3] and not det[3:].any()
+
+
+def test_boxes_from_a_hand_made_id_image():
+    ids = np.zeros((4, 8), np.uint8)
+    ids[1:3, 2:5] = 1  # object 0: 6 px, columns 2-4, rows 1-2
+    ids[3, 7] = 2      # object 1: 1 px
+    rows = boxes_from_ids(ids, np.array([5.0, 9.0]), min_pixels=1)
+    np.testing.assert_allclose(rows, [[2 / 8, 1 / 4, 5 / 8, 3 / 4, 1, 5, 6], [7 / 8, 3 / 4, 1, 1, 1, 9, 1]])
+    assert len(boxes_from_ids(ids, np.array([5.0, 9.0]), min_pixels=2)) == 1
