@@ -117,7 +117,7 @@ def run_benchmark(args) -> list[dict]:
     for fusion in args.fusions.split(","):
         for res in (int(r) for r in args.resolutions.split(",")):
             for bf16 in precisions:
-                for kind in ("end_to_end", "learner"):
+                for kind in args.kinds.split(","):
                     spec = {"kind": kind, "fusion": fusion, "resolution": res, "bf16": bf16,
                             "num_envs": args.num_envs, "num_steps": args.num_steps, "updates": args.updates,
                             "threads": args.threads, "device": args.device}

@@ -56,4 +56,5 @@ def register_bench(bench_sub) -> None:
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--bf16", choices=["off", "on", "both"], default="both")
     p.add_argument("--device", default="auto")
+    p.add_argument("--kinds", default="end_to_end,learner", help="end_to_end and/or learner")
     p.set_defaults(func=_bench_train)
