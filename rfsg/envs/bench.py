@@ -7,6 +7,7 @@ episode resets (new scenes every ``scene_repeat`` episodes) are included as they
 from __future__ import annotations
 
 import json
+import os
 import platform
 import time
 from pathlib import Path
@@ -28,13 +29,13 @@ def bench_single(resolution: int, steps: int, seed: int = 0) -> dict:
     for a in actions[:50]:  # warm up caches
         env.step(a)
     resets = 0
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for a in actions[50:]:
         _, _, term, trunc, _ = env.step(a)
         if term or trunc:
             env.reset()
             resets += 1
-    dt = time.perf_counter() - t0
+    dt, cpu = time.perf_counter() - t0, time.process_time() - c0
     t1 = time.perf_counter()
     for _ in range(20):
         env.reset()
@@ -42,6 +43,9 @@ def bench_single(resolution: int, steps: int, seed: int = 0) -> dict:
     env.close()
     return {"mode": "single", "resolution": resolution, "num_envs": 1, "steps": steps,
             "steps_per_s": round(steps / dt, 1), "ms_per_step": round(dt / steps * 1e3, 3),
+            # CPU time of all the process's threads (llvmpipe renders in its own): the speed an idle
+            # core would give, when other work shares the machine.
+            "cpu_ms_per_step": round(cpu / steps * 1e3, 3), "steps_per_cpu_s": round(steps / cpu, 1),
             "reset_ms": round(reset_ms, 1), "resets": resets}
 
 
@@ -66,7 +70,8 @@ def run(resolutions=(64, 128), num_envs=(1, 2, 4), steps: int = 1000, json_path:
     records = []
     for res in resolutions:
         rec = bench_single(res, steps)
-        print(f"single  {res:4d}px  1 env : {rec['steps_per_s']:7.1f} steps/s  ({rec['ms_per_step']:.2f} ms/step, reset {rec['reset_ms']} ms)", flush=True)
+        print(f"single  {res:4d}px  1 env : {rec['steps_per_s']:7.1f} steps/s  ({rec['ms_per_step']:.2f} ms/step, "
+              f"{rec['cpu_ms_per_step']:.2f} ms CPU/step, reset {rec['reset_ms']} ms)", flush=True)
         records.append(rec)
         for n in num_envs:
             if n < 2:
@@ -75,7 +80,8 @@ def run(resolutions=(64, 128), num_envs=(1, 2, 4), steps: int = 1000, json_path:
             print(f"vector  {res:4d}px  {n} envs: {rec['steps_per_s']:7.1f} steps/s", flush=True)
             records.append(rec)
     if json_path:
-        meta = {"machine": platform.machine(), "processor": platform.processor(), "python": platform.python_version()}
+        meta = {"machine": platform.machine(), "cpus": os.cpu_count(), "load_avg_1min": round(os.getloadavg()[0], 2),
+                "python": platform.python_version()}
         for r in records:
             r.update(meta)
         Path(json_path).parent.mkdir(parents=True, exist_ok=True)

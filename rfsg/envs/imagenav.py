@@ -25,7 +25,7 @@ from rfsg.envs import task
 from rfsg.envs._gl import Framebuffer, import_miniworld
 from rfsg.envs.config import EnvConfig
 from rfsg.envs.detections import apply_noise, boxes_from_ids, pack
-from rfsg.envs.episodes import Episode, load_episodes, sample_episode, scene_indices
+from rfsg.envs.episodes import Episode, episode_set_path, load_episodes, sample_episode, scene_indices
 from rfsg.envs.geodesic import FreeSpace
 from rfsg.envs.scenes import CLASSES, DOOR_HEIGHT, WALL_HEIGHT, Scene, get_scene, make_scene
 
@@ -86,8 +86,8 @@ class ImageNavEnv(MiniWorldEnv):
         if resolution is not None:
             overrides["resolution"] = resolution
         self.cfg = cfg = make_config(config, **overrides)
-        if isinstance(episodes, (str, Path)):
-            episodes = load_episodes(episodes)
+        if isinstance(episodes, (str, Path)):  # a file, or a shipped set name such as "test_hard"
+            episodes = load_episodes(episode_set_path(episodes))
         self._episode_list = list(episodes) if episodes is not None else None
         if self._episode_list is not None and not self._episode_list:
             raise ValueError("ImageNavEnv got an empty episode list")

@@ -29,7 +29,7 @@ def split_episodes(episodes: list, num_envs: int) -> list[list]:
 def make_vector_env(env_cfg: EnvConfig, num_envs: int, seed: int, *, detector_cfg=None, episodes=None) -> AsyncVectorEnv:
     """``num_envs`` ImageNav workers in ``AutoresetMode.SAME_STEP``; env i is seeded ``seed + i``.
 
-    ``episodes`` (a list of Episode or a JSON.gz path) are dealt round-robin to the workers, each
+    ``episodes`` (a list of Episode, a JSON.gz path or a shipped set name like "test_hard") are dealt round-robin to the workers, each
     playing its share in order (then again from the start). The observation returned for a finished
     env is the first of its next episode; the finished episode's metrics are in ``infos["final_info"]``."""
     from rfsg.config import ConfigError
@@ -45,9 +45,9 @@ def make_vector_env(env_cfg: EnvConfig, num_envs: int, seed: int, *, detector_cf
     shares = [None] * num_envs
     if episodes is not None:
         if isinstance(episodes, (str, Path)):
-            from rfsg.envs.episodes import load_episodes
+            from rfsg.envs.episodes import episode_set_path, load_episodes
 
-            episodes = load_episodes(episodes)
+            episodes = load_episodes(episode_set_path(episodes))
         if len(episodes) < num_envs:
             raise ConfigError(f"{len(episodes)} episodes cannot be shared by {num_envs} envs; use num_envs <= {len(episodes)}")
         shares = split_episodes(list(episodes), num_envs)
