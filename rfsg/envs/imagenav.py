@@ -213,6 +213,7 @@ class ImageNavEnv(MiniWorldEnv):
         self.step_count = 0
         self._path_length = 0.0
         self._collisions = 0
+        self._visits: dict[tuple[int, int], int] = {}  # grid cell -> steps ended there (the oracle avoids loops)
         self._distance = self._field.lookup(*ep.start_xz)
         self._shortest = float(ep.info.get("geodesic_distance", self._distance))
         self._dtv = self._distance_to_view()
@@ -234,6 +235,8 @@ class ImageNavEnv(MiniWorldEnv):
         elif action == task.TURN_RIGHT:
             self.turn_agent(-cfg.turn_angle)
         self._path_length += float(np.linalg.norm(self.agent.pos - before))
+        cell = self._space.cell_of(float(self.agent.pos[0]), float(self.agent.pos[2]))
+        self._visits[cell] = self._visits.get(cell, 0) + 1
         x, z = float(self.agent.pos[0]), float(self.agent.pos[2])
         distance = self._field.lookup(x, z)
         if not math.isfinite(distance):
@@ -377,7 +380,8 @@ class ImageNavEnv(MiniWorldEnv):
         Of the 12 headings reachable by turning, it picks the one whose forward step lowers the
         geodesic distance most without a collision, turns towards it the short way, and stops once
         within ``stop_distance`` (default half the success distance) or when no step gets closer
-        inside the success radius."""
+        inside the success radius. Cells it has already stood on cost 0.5 m per visit, which breaks
+        the loops a one-step greedy falls into at gaps narrower than its 30-degree headings can thread."""
         cfg = self.cfg
         stop_distance = cfg.success_distance / 2 if stop_distance is None else stop_distance
         pos, here = self.agent.pos, self._distance
@@ -391,6 +395,7 @@ class ImageNavEnv(MiniWorldEnv):
             if self.intersect(self.agent, nxt, self.agent.radius):
                 continue
             d = self._field.lookup(float(nxt[0]), float(nxt[2]))
+            d += 0.5 * self._visits.get(self._space.cell_of(float(nxt[0]), float(nxt[2])), 0)
             if d < best_d - 1e-6:
                 best_k, best_d = k, d
         if best_d >= here and here < cfg.success_distance:
