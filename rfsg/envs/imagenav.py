@@ -22,7 +22,7 @@ import numpy as np
 from gymnasium import spaces
 
 from rfsg.envs import task
-from rfsg.envs._gl import Framebuffer, import_miniworld
+from rfsg.envs._gl import Framebuffer, import_miniworld, renderer_error
 from rfsg.envs.config import EnvConfig
 from rfsg.envs.detections import apply_noise, boxes_from_ids, pack
 from rfsg.envs.episodes import Episode, episode_set_path, load_episodes, sample_episode, scene_indices
@@ -104,10 +104,16 @@ class ImageNavEnv(MiniWorldEnv):
         params.set("cam_height", cfg.camera_height)
         # MiniWorld's own framebuffers go unused (see Framebuffer): keep them tiny, and quiet about
         # "Falling back to num_samples=4" (llvmpipe's MSAA limit).
-        with contextlib.redirect_stdout(io.StringIO()):
-            super().__init__(max_episode_steps=cfg.max_steps, obs_width=8, obs_height=8, window_width=8,
-                             window_height=8, params=params, domain_rand=False, render_mode=render_mode)
-        self.obs_fb = Framebuffer(cfg.resolution, cfg.resolution, samples=4)
+        try:
+            with contextlib.redirect_stdout(io.StringIO()):
+                super().__init__(max_episode_steps=cfg.max_steps, obs_width=8, obs_height=8, window_width=8,
+                                 window_height=8, params=params, domain_rand=False, render_mode=render_mode)
+            self.obs_fb = Framebuffer(cfg.resolution, cfg.resolution, samples=4)
+        except Exception as e:  # the GL context is made here: name the packages if that is what failed
+            err = renderer_error(e)
+            if err is None:
+                raise
+            raise err from e
         self._in_init = False
         self.action_space = spaces.Discrete(cfg.num_actions)
         img = spaces.Box(0, 255, (cfg.resolution, cfg.resolution, 3), np.uint8)
