@@ -50,14 +50,16 @@ def test_quaternions_follow_habitat():
         assert quaternion_heading(yaw_quaternion(d)) == pytest.approx(d)
 
 
-def test_shipped_sets():
+def test_shipped_sets(tmp_path):
     names = shipped_episode_sets()
     for split in ("val", "test", "test_unseen"):
         for difficulty in DIFFICULTIES:
             assert f"{split}_{difficulty}" in names
     eps = load_episodes(episode_set_path("test_easy"))
     assert len(eps) == 50 and all(e.scene_id.startswith("test/") for e in eps)
-    assert generate_episodes("test", 0, 50, "easy")[:3] == eps[:3]  # what `rfsg episodes generate --shipped` writes
+    # What `rfsg episodes generate --shipped` writes, byte for byte.
+    save_episodes(generate_episodes("test", 0, 50, "easy"), tmp_path / "test_easy.json.gz")
+    assert (tmp_path / "test_easy.json.gz").read_bytes() == episode_set_path("test_easy").read_bytes()
 
 
 def test_bad_files_and_names_say_what_is_wrong(tmp_path):
