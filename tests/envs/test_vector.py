@@ -40,17 +40,20 @@ def test_vector_env_runs_episodes_and_reports_final_info():
 
 
 def test_workers_are_seeded_seed_plus_i():
-    envs = make_vector_env(EnvConfig(split="val", resolution=16, detections=False), 2, seed=11)
+    envs = make_vector_env(EnvConfig(split="val", resolution=32), 2, seed=11)
     try:
-        envs.reset()
-        scenes = envs.get_attr("episode")
+        obs, _ = envs.reset()
+        episodes = envs.get_attr("episode")
     finally:
         envs.close()
     from rfsg.envs.imagenav import ImageNavEnv
 
-    env = ImageNavEnv(split="val", resolution=16, detections=False, seed=12)
+    env = ImageNavEnv(split="val", resolution=32, seed=12)
     try:
-        env.reset()
-        assert env.episode == scenes[1] and scenes[0] != scenes[1]
+        local, _ = env.reset()
+        assert env.episode == episodes[1] and episodes[0] != episodes[1]
+        # Bit-identical images in a forkserver worker and in this process.
+        for key in ("rgb", "imagegoal", "detections"):
+            np.testing.assert_array_equal(obs[key][1], local[key])
     finally:
         env.close()
