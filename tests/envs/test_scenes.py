@@ -45,7 +45,7 @@ def test_layouts_are_in_range_connected_and_indoor(split):
             assert r.wall_tex in layout.wall and r.floor_tex in layout.floor and r.ceil_tex in layout.ceil
         assert _connected(s)
         loops += len(s.doors) > len(s.rooms) - 1
-        assert 1 <= len(s.objects) <= 25
+        assert 5 <= len(s.objects) <= 25
         centres = np.array([d.center for d in s.doors])
         for o in s.objects:
             assert np.min(np.linalg.norm(centres - (o.x, o.z), axis=1)) >= o.radius + 1.4
