@@ -199,8 +199,9 @@ class ImageNavEnv(MiniWorldEnv):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         if self._in_init:  # MiniWorldEnv.__init__ calls reset(); the first real reset comes from the user
             return None, {}
-        if seed is None and self._init_seed is not None:
-            seed, self._init_seed = self._init_seed, None
+        # The constructor seed stands in for the first reset's seed, and only for the first one.
+        seed = self._init_seed if seed is None else seed
+        self._init_seed = None
         gym.Env.reset(self, seed=seed)
         if seed is not None:
             self._cursor, self._scene_left = 0, 0

@@ -88,10 +88,7 @@ def run_episodes(agent, cfg, episodes: Sequence, envs, *, record_paths: bool = F
     todo = shares(len(episodes), num_envs)
     runs: dict[int, EpisodeRun] = {}
     record_paths = record_paths or recorder_factory is not None
-    # A seeded reset starts every env at the head of its share. The unseeded one before it is for
-    # ImageNavEnv keeping its constructor seed until an unseeded reset consumes it: without it, the
-    # first autoreset would re-apply that seed and replay the first episode.
-    envs.reset()
+    # A seeded reset starts every env at the head of its share.
     obs, infos = envs.reset(seed=cfg.seed)
     agent.reset(num_envs)
     tracks: list[_Track | None] = [_Track(t[0]) if t else None for t in todo]
