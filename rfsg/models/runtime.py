@@ -21,6 +21,7 @@ import importlib.util
 import os
 import platform
 import statistics
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -378,6 +379,7 @@ def run(threads=None, resolution: int = 128, backends=("reference", "fast", "onn
         pass
     with tempfile.TemporaryDirectory() as tmp:
         for t in threads:
+            print(f"measuring CPU, {t} thread(s) ...", file=sys.stderr, flush=True)
             records += run_column("cpu", t, resolution, backends, rounds, n1, n16, episode, tmp)
         if gpu and torch.cuda.is_available():
             records += run_column("cuda", torch.get_num_threads(), resolution,
