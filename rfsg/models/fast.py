@@ -25,7 +25,7 @@ from torch.distributions import Categorical
 
 from rfsg.models.encoder import images_to_float
 from rfsg.models.policy import RFSGPolicy
-from rfsg.models.resnet import ResNet9, space_to_depth
+from rfsg.models.resnet import ResNet9
 from rfsg.models.scene_graph import IMAGE_FEATURE_DIM
 
 STEP_INPUTS = ("rgb", "detections", "num_detections", "prev_actions", "masks")
@@ -77,6 +77,14 @@ class GoalEncoder(nn.Module):
             if enc.goal_residual is not None:
                 out.append(enc.goal_residual(g))
         return tuple(out)
+
+
+def _normalized_blocks(blocks: torch.Tensor, mean: torch.Tensor, var: torch.Tensor) -> torch.Tensor:
+    """The per-colour normaliser ``(x - mean) * rsqrt(max(var, 1e-2))`` on space-to-depth blocks, whose
+    channel k holds colour ``k % 3``: the same arithmetic per pixel as normalising before the blocks."""
+    reps = blocks.shape[1] // 3
+    return (blocks - mean.view(1, 3, 1, 1).repeat(1, reps, 1, 1)) * torch.rsqrt(
+        var.view(1, 3, 1, 1).clamp_min(1e-2)).repeat(1, reps, 1, 1)
 
 
 def _paired(a: nn.Module, b: nn.Module) -> nn.Module:
@@ -136,12 +144,18 @@ class StepCore(nn.Module):
         state = dict(zip(self.state_names, tensors[:k]))
         cache = dict(zip(self.cache_names, tensors[k:]))
         norm = enc.normalizer
-        x = images_to_float(rgb, enc.resolution, "rgb")
-        x = (x - norm._mean[:, :3]) * torch.rsqrt(norm._var[:, :3].clamp_min(1e-2))
+        blocks = self._frame_blocks(rgb)
+        x = _normalized_blocks(blocks, norm._mean[:, :3], norm._var[:, :3])
         if self.paired is None:
             u, image = self._obs_stream(x, cache), None
+            if enc.scene_graph is not None:
+                node = enc.scene_graph.node_encoder
+                z = node.resnet.stem[1:](_normalized_blocks(blocks, node.mean, node.var))
+                for stage in node.resnet.stages:
+                    z = stage(z)
+                image = z.mean((2, 3))  # F_Image: GAP of the last stage
         else:
-            u, image = self._paired_streams(x, rgb, cache)
+            u, image = self._paired_streams(x, blocks, cache)
         new_graph = ()
         if enc.scene_graph is not None:
             h_graph, mem = self._graph(rgb, detections, num_detections, masks, state, cache["goal_node"], image)
@@ -160,29 +174,40 @@ class StepCore(nn.Module):
         w1 = cache.get(f"goal_w1_{i}")
         return (u if w1 is None else w1 * u) + cache[f"goal_t2_{i}"]  # Eq. 1 with the cached goal terms
 
+    def _frame_blocks(self, rgb):
+        """uint8 (B, H, W, 3) -> float space-to-depth(4) blocks (B, 48, H/4, W/4) in [0, 1], straight from
+        NHWC in one transpose (shared by the observation stream and the node encoder). Channel
+        ``dy * 12 + dx * 3 + c`` holds pixel ``(4i + dy, 4j + dx)`` of colour c, as ``space_to_depth``."""
+        res = self.policy.encoder.resolution
+        if rgb.dim() != 4 or tuple(rgb.shape[1:]) != (res, res, 3):
+            raise ValueError(f"observation 'rgb' must be (B, {res}, {res}, 3) as set by env.resolution, "
+                             f"got {tuple(rgb.shape)}")
+        b, h, w, c = rgb.shape
+        blocks = rgb.view(b, h // 4, 4, w // 4, 4, c).permute(0, 2, 4, 5, 1, 3).reshape(b, 16 * c, h // 4, w // 4)
+        return blocks.float() / 255.0
+
     def _obs_stream(self, x, cache):
         obs = self.policy.encoder.obs
-        u = obs.stem(x)
+        u = obs.stem[1:](x)  # stem without its SpaceToDepth: x is already in blocks
         for i, stage in enumerate(obs.stages):
             u = self._fuse(stage(u), cache, i)
         return u
 
-    def _paired_streams(self, x, rgb, cache):
+    def _paired_streams(self, x, blocks, cache):
         """-> (fused observation features, F_Image of the node encoder)."""
         node = self.policy.encoder.scene_graph.node_encoder
-        y = (rgb.permute(0, 3, 1, 2).float() / 255.0 - node.mean) * torch.rsqrt(node.var.clamp_min(1e-2))
-        z = self.paired.stem(torch.cat([space_to_depth(x, 4), space_to_depth(y, 4)], dim=1))
+        z = self.paired.stem(torch.cat([x, _normalized_blocks(blocks, node.mean, node.var)], dim=1))
         for i, stage in enumerate(self.paired.stages):
             u, n = stage(z).chunk(2, dim=1)
             z = torch.cat([self._fuse(u, cache, i), n], dim=1)
         u, n = z.chunk(2, dim=1)
         return u, n.mean((2, 3))
 
-    def _graph(self, rgb, detections, num_detections, masks, state, goal_node, image=None):
-        """SceneGraph.step with the goal node taken from the cache (and F_Image, when already computed)."""
+    def _graph(self, rgb, detections, num_detections, masks, state, goal_node, image):
+        """SceneGraph.step with the goal node taken from the cache and F_Image computed by the caller."""
         sg = self.policy.encoder.scene_graph
         start = masks.view(-1) < 0.5
-        image = (sg.node_encoder(rgb) if image is None else image).float()
+        image = image.float()
         with torch.autocast(rgb.device.type, enabled=False):
             obs_node = torch.cat([image, sg.instance(detections, num_detections)], dim=-1)
             mem = sg.memory.reset({k: v for k, v in state.items() if k != "rnn"}, masks)

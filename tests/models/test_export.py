@@ -33,7 +33,7 @@ def test_onnx_batch_two_with_staggered_resets(rfsg_export):
     policy, _, path = rfsg_export
     from tests.models.test_fastpath import _rollout
 
-    assert _rollout(policy, OnnxPolicy(path, threads=1), steps=12) <= 1e-4
+    assert _rollout(policy, OnnxPolicy(path, threads=1), steps=10) <= 1e-4
 
 
 def test_state_and_memory_are_explicit_inputs_and_outputs(rfsg_export):

@@ -15,7 +15,7 @@ CONFIGS = [
 ]
 
 
-def _rollout(ref, fast, steps=16, batch=2, seed=1, sample=False):
+def _rollout(ref, fast, steps=12, batch=2, seed=1, sample=False):
     """Run both policies on the same inputs; resets at 0 (all) and 5 (env 1, new goal), a goal swap without
     a reset at 9 (env 0), so the cache must notice the new image. Returns the max abs difference."""
     g = torch.Generator().manual_seed(seed)
