@@ -127,7 +127,7 @@ class StepCore(nn.Module):
     with the state in ``graph_state_names`` order.
 
     ``paired``: run the observation stream and the node encoder as one double-width network
-    (``PairedStreams``); it pays under onnxruntime (~15 % of the two streams), not in eager torch.
+    (``PairedStreams``); measured within noise of two networks in the full step (docs/performance.md).
     """
 
     def __init__(self, policy: RFSGPolicy, paired: bool = False):
@@ -146,19 +146,14 @@ class StepCore(nn.Module):
         norm = enc.normalizer
         blocks = self._frame_blocks(rgb)
         x = _normalized_blocks(blocks, norm._mean[:, :3], norm._var[:, :3])
-        if self.paired is None:
-            u, image = self._obs_stream(x, cache), None
-            if enc.scene_graph is not None:
-                node = enc.scene_graph.node_encoder
-                z = node.resnet.stem[1:](_normalized_blocks(blocks, node.mean, node.var))
-                for stage in node.resnet.stages:
-                    z = stage(z)
-                image = z.mean((2, 3))  # F_Image: GAP of the last stage
-        else:
+        if self.paired is not None:
             u, image = self._paired_streams(x, blocks, cache)
+        else:
+            u = self._obs_stream(x, cache)
+            image = None if enc.scene_graph is None else self._node_stream(blocks)
         new_graph = ()
         if enc.scene_graph is not None:
-            h_graph, mem = self._graph(rgb, detections, num_detections, masks, state, cache["goal_node"], image)
+            h_graph, mem = self._graph(image, detections, num_detections, masks, state, cache["goal_node"])
             f_env = (cache["goal_gate"] * h_graph)[:, :, None, None].expand(-1, -1, *u.shape[2:])  # Eq. 16
             if "goal_residual" in cache:
                 f_env = f_env + cache["goal_residual"]
@@ -193,6 +188,14 @@ class StepCore(nn.Module):
             u = self._fuse(stage(u), cache, i)
         return u
 
+    def _node_stream(self, blocks):
+        """F_Image (Eq. 12): the frozen node encoder's last stage, average-pooled."""
+        node = self.policy.encoder.scene_graph.node_encoder
+        z = node.resnet.stem[1:](_normalized_blocks(blocks, node.mean, node.var))
+        for stage in node.resnet.stages:
+            z = stage(z)
+        return z.mean((2, 3))
+
     def _paired_streams(self, x, blocks, cache):
         """-> (fused observation features, F_Image of the node encoder)."""
         node = self.policy.encoder.scene_graph.node_encoder
@@ -203,12 +206,12 @@ class StepCore(nn.Module):
         u, n = z.chunk(2, dim=1)
         return u, n.mean((2, 3))
 
-    def _graph(self, rgb, detections, num_detections, masks, state, goal_node, image):
+    def _graph(self, image, detections, num_detections, masks, state, goal_node):
         """SceneGraph.step with the goal node taken from the cache and F_Image computed by the caller."""
         sg = self.policy.encoder.scene_graph
         start = masks.view(-1) < 0.5
         image = image.float()
-        with torch.autocast(rgb.device.type, enabled=False):
+        with torch.autocast(image.device.type, enabled=False):
             obs_node = torch.cat([image, sg.instance(detections, num_detections)], dim=-1)
             mem = sg.memory.reset({k: v for k, v in state.items() if k != "rnn"}, masks)
             mem = sg.memory.insert(mem, goal_node.float(), start)
