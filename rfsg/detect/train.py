@@ -107,6 +107,7 @@ def run(env_cfg: EnvConfig, cfg: DetectorTrainConfig, *, device="cpu", seed: int
         "model": cfg.model,
         "epochs": cfg.epochs,
         "hours": cfg.hours,
+        "epochs_run": sum(1 for _ in open(best.parent.parent / "results.csv")) - 1,
         "imgsz": cfg.imgsz,
         "resolution": env_cfg.resolution,
         "dataset": str(data_yaml),

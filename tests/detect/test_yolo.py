@@ -101,3 +101,32 @@ def test_rejects_non_uint8_images(tmp_path):
     det = YoloDetector(random_yolo(tmp_path / "m.pt"))
     with pytest.raises(ValueError, match=r"uint8 RGB images of shape \(B, H, W, 3\)"):
         det(np.zeros((1, 64, 64, 3), np.float32))
+
+
+def test_shipped_weights_find_the_benchmark_objects():
+    from rfsg.detect.yolo import SHIPPED_WEIGHTS
+    from rfsg.envs.imagenav import ImageNavEnv
+    from rfsg.envs.scenes import CLASSES
+
+    if not SHIPPED_WEIGHTS.is_file():
+        pytest.skip(f"no shipped weights at {SHIPPED_WEIGHTS}")
+    det = YoloDetector()  # detector.weights=null: the shipped file
+    assert tuple(det.names[i] for i in range(len(CLASSES))) == CLASSES
+    env = ImageNavEnv(split="test", resolution=128, seed=11, max_detections=16)
+    hits = total = 0
+    try:
+        obs, _ = env.reset()
+        for step in range(40):
+            truth = obs["detections"][: obs["num_detections"][0]]
+            boxes, counts = det(obs["rgb"][None])
+            found = boxes[0, : counts[0]]
+            for t in truth[(truth[:, 2] - truth[:, 0] >= 0.1) & (truth[:, 3] - truth[:, 1] >= 0.1)]:  # >= 13 px
+                total += 1
+                hits += any(f[5] == t[5] and iou(f[:4], t[:4]) >= 0.5 for f in found)
+            obs, _, terminated, truncated, _ = env.step(3 if step % 4 else 1)
+            if terminated or truncated:
+                obs, _ = env.reset()
+    finally:
+        env.close()
+    assert total >= 10, "the walk should pass some objects"
+    assert hits / total >= 0.3, f"found {hits} of {total} ground-truth objects (IoU 0.5, right class)"
