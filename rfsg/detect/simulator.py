@@ -38,8 +38,7 @@ class SimulatorDetector:
     def for_env(cls, env, seed: int = 0) -> "SimulatorDetector":
         """The detector of a live ``ImageNavEnv``: the id-pass boxes of its current view."""
         base = env.unwrapped
-        cfg = base.cfg
-        return cls(lambda: base._id_pass.boxes(base._objects, cfg.hfov, cfg.det_min_pixels), cfg, seed)
+        return cls(base.ground_truth_boxes, base.cfg, seed)
 
     def corrupt(self, rows: np.ndarray) -> np.ndarray:
         """One frame's ground-truth rows through the noise model (rows sorted by confidence)."""

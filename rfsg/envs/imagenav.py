@@ -14,7 +14,6 @@ import dataclasses
 import difflib
 import io
 import math
-import types
 from pathlib import Path
 
 import gymnasium as gym
@@ -341,11 +340,6 @@ class ImageNavEnv(MiniWorldEnv):
         if render:
             self.render_obs()
         return self._boxes()
-
-    @property
-    def _id_pass(self):
-        """Deprecated alias kept for code written against the first commit: ``_id_pass.boxes(...)``."""
-        return types.SimpleNamespace(boxes=lambda *args, **kwargs: self.ground_truth_boxes())
 
     # --------------------------------------------------------------- helpers
     def _boxes(self) -> np.ndarray:
