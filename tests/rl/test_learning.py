@@ -4,8 +4,8 @@ uniform random policy by a wide margin on the same held-out episodes.
 Measured on the development machine (2 vCPU Xeon, torch 2.13 CPU, 1 thread as the config sets),
 10,112 frames (79 updates), 150 held-out episodes, actions sampled for both agents:
     trained policy SR 0.347 (52/150), uniform random SR 0.120 (18/150).
-The same config with ppo.lr=5e-4 reached 0.327. Training took ~15 minutes there only because ~7 other
-jobs shared the 2 cores (10 frames/s); unloaded, 10k frames take about 3 minutes.
+The same config with ppo.lr=5e-4 reached 0.327. The whole test took 227 s (training 209 s) with
+other jobs still on the machine (load ~4); fully loaded (load ~10) training took ~15 minutes.
 What it learns in this budget is short: approach (1-2 FORWARD) and STOP; this checks that rewards,
 GAE and the PPO update improve a real pixel policy end to end, not navigation skill.
 """
