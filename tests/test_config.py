@@ -32,6 +32,9 @@ def test_type_errors_name_the_key():
 def test_overrides_parse_yaml_values_and_int_to_float():
     cfg = load_config(overrides=["ppo.lr=1", "env.resolution=64", "model.distill=false"])
     assert cfg.ppo.lr == 1.0 and isinstance(cfg.ppo.lr, float)
+    assert load_config(overrides=["ppo.lr=1e-4"]).ppo.lr == 1e-4  # YAML reads 1e-4 as a string
+    with pytest.raises(ConfigError, match="'ppo.lr' must be a number"):
+        load_config(overrides=["ppo.lr=fast"])
     assert cfg.env.resolution == 64 and cfg.model.distill is False
     assert parse_overrides(["a.b.c=[1, 2]"]) == {"a": {"b": {"c": [1, 2]}}}
 

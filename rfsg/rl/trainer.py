@@ -98,10 +98,7 @@ class Trainer:
         from rfsg.envs import make_vector_env
         from rfsg.models import build_policy
 
-        self.envs = make_vector_env(cfg.env, tc.num_envs, env_seeds(cfg, self.info, 0)[0])
-        # ImageNavEnv keeps its construction seed until its first seedless reset and would apply it at the
-        # first autoreset after our explicitly seeded one; spend it here so every epoch starts alike.
-        self.envs.reset()
+        self.envs = make_vector_env(cfg.env, tc.num_envs, env_seeds(cfg, self.info, 0)[0], detector_cfg=cfg.detector)
         self.policy = build_policy(cfg).to(self.device)
         saved = self._load(resume)
         evaluate = EvaluateActions(self.policy)
