@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
-from pathlib import Path
 from typing import Sequence
 
 import numpy as np
@@ -151,10 +150,3 @@ def path_grid(episodes: Sequence[EpisodePath], cols: int = 4, cell: int = 300) -
         d.rectangle([x - 1, y + title_h - 1, x + cell, y + title_h + cell], outline=color, width=2)
     grid.paste(legend(min(W, 400)), (pad, H - 28))
     return np.asarray(grid)
-
-
-def save_png(image: np.ndarray, path: str | Path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(image).save(path)
-    return path

@@ -15,7 +15,8 @@ from typing import Sequence
 import numpy as np
 
 from rfsg.eval.metrics import EpisodeResult
-from rfsg.eval.pathmaps import EpisodePath, crop, path_grid, save_png, window
+from rfsg.envs.maps import save_png
+from rfsg.eval.pathmaps import EpisodePath, crop, path_grid, window
 from rfsg.eval.video import EpisodeVideo, VideoWriter
 
 

@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from rfsg.eval.pathmaps import EpisodePath, path_grid, save_png
+from rfsg.envs.maps import save_png
+from rfsg.eval.pathmaps import EpisodePath, path_grid
 from rfsg.eval.video import FRAME_SIZE, PANEL, EpisodeVideo, VideoWriter, adjacency_panel, read_video, viridis
 
 
