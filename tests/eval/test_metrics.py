@@ -25,6 +25,7 @@ def test_wilson_matches_hand_values():
     z2 = 1.959963984540054 ** 2
     assert wilson_interval(0, 10) == pytest.approx((0.0, z2 / (10 + z2)))
     assert wilson_interval(10, 10) == pytest.approx((10 / (10 + z2), 1.0))
+    assert wilson_interval(0, 150)[0] == 0.0 and wilson_interval(150, 150)[1] == 1.0  # exact, no round-off
     assert wilson_interval(1, 1) is None
 
 
