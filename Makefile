@@ -12,7 +12,7 @@ PY_YOLO := $(VENV_YOLO)/bin/python
 STAMP_YOLO := $(VENV_YOLO)/.installed
 YOLO_TEST_ARGS ?= tests/detect
 
-.PHONY: install install-yolo demo test bench clean
+.PHONY: install install-yolo demo test bench results clean
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -49,3 +49,21 @@ bench: install
 
 clean:
 	rm -rf $(VENV) $(VENV_YOLO) outputs .pytest_cache
+
+# docs/results.md: the smoke-scale reference runs (configs/results/) and their evaluation.
+# `make results` trains the FiLM baseline, exports its goal stream as the node encoder, fine-tunes
+# RFSG from it, and evaluates both and the reference agents on val, test and test_unseen.
+RESULTS ?= outputs/results
+results: install
+	$(VENV)/bin/rfsg train --config configs/results/baseline_64.yaml
+	$(VENV)/bin/rfsg encoder export --from-checkpoint runs/baseline_64/ckpt/latest.pt --out runs/baseline_64/node_encoder.pt
+	$(VENV)/bin/rfsg train --config configs/results/rfsg_64.yaml --init-from runs/baseline_64/ckpt/latest.pt
+	for split in val test test_unseen; do \
+	  $(VENV)/bin/rfsg eval --checkpoint runs/baseline_64/ckpt/latest.pt --split $$split --num-envs 2 --json $(RESULTS)/film_$$split.json --out $(RESULTS)/film_$$split; \
+	  $(VENV)/bin/rfsg eval --checkpoint runs/rfsg_64/ckpt/latest.pt --split $$split --num-envs 2 --json $(RESULTS)/rfsg_$$split.json --out $(RESULTS)/rfsg_$$split; \
+	  for agent in random oracle; do \
+	    $(VENV)/bin/rfsg eval --agent $$agent --config configs/results/baseline_64.yaml --split $$split --num-envs 2 --json $(RESULTS)/$${agent}_$$split.json --out $(RESULTS)/$${agent}_$$split; \
+	  done; \
+	done
+	$(PY) benchmarks/results_table.py $(RESULTS) > $(RESULTS)/table.md
+	cat $(RESULTS)/table.md
