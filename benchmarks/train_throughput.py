@@ -1,6 +1,6 @@
 """Training throughput benchmark; the same as ``rfsg bench train`` (see rfsg/rl/bench.py for what it measures).
 
-    python benchmarks/train_throughput.py --json train.json [--fusions film,rfsg --resolutions 64,128 --bf16 both]
+    python benchmarks/train_throughput.py --json train.json [--configs configs/film.yaml,configs/rfsg.yaml --resolutions 64,128 --bf16 both]
 """
 
 import argparse

@@ -1,6 +1,6 @@
 """``rfsg bench train``: training throughput and peak memory (also ``benchmarks/train_throughput.py``).
 
-Two measurements per (fusion, resolution, precision), each in a fresh subprocess so that peak RSS
+Two measurements per (model config, resolution, precision), each in a fresh subprocess so that peak RSS
 belongs to that configuration alone:
 
 - **end-to-end**: the real trainer (MiniWorld envs, rollouts, GAE, PPO update) for 1 warm-up + k
@@ -39,8 +39,8 @@ def _config(spec: dict, run_dir: str):
     from rfsg.config import load_config
 
     T, N = spec["num_steps"], spec["num_envs"]
-    return load_config(None, [
-        f"model.fusion={spec['fusion']}", f"env.resolution={spec['resolution']}", f"device={spec['device']}",
+    return load_config(spec["config"], [
+        f"env.resolution={spec['resolution']}", f"device={spec['device']}",
         f"train.num_envs={N}", f"ppo.num_steps={T}", f"train.total_frames={T * N * (1 + spec['updates'])}",
         f"train.bf16={spec['bf16']}", f"train.num_threads={spec['threads']}", f"train.run_dir={run_dir}",
         "train.log_interval=1", "train.progress=false", f"train.checkpoint_interval={10**6}",
@@ -114,11 +114,11 @@ def run_benchmark(args) -> list[dict]:
     precisions = {"off": [False], "on": [True], "both": [False, True]}[args.bf16]
     results = []
     env = {**os.environ, "OMP_NUM_THREADS": str(args.threads)}
-    for fusion in args.fusions.split(","):
+    for config in args.configs.split(","):
         for res in (int(r) for r in args.resolutions.split(",")):
             for bf16 in precisions:
                 for kind in args.kinds.split(","):
-                    spec = {"kind": kind, "fusion": fusion, "resolution": res, "bf16": bf16,
+                    spec = {"kind": kind, "model": Path(config).stem, "config": str(Path(config).resolve()), "resolution": res, "bf16": bf16,
                             "num_envs": args.num_envs, "num_steps": args.num_steps, "updates": args.updates,
                             "threads": args.threads, "device": args.device}
                     proc = subprocess.run([sys.executable, "-m", "rfsg.rl.bench", json.dumps(spec)], env=env,
@@ -139,7 +139,7 @@ def _print_row(r: dict) -> None:
             else f"{r['samples_per_s']:7.1f} samples/s")
     mem = f"peak RSS {r['peak_rss_mb']:.0f} MB" + (f", CUDA {r['cuda_max_allocated_mb']:.0f} MB"
                                                    if "cuda_max_allocated_mb" in r else "")
-    print(f"{r['kind']:10s} {r['fusion']:5s} {r['resolution']:4d}px {'bf16' if r['bf16'] else 'fp32'}  "
+    print(f"{r['kind']:10s} {r['model']:5s} {r['resolution']:4d}px {'bf16' if r['bf16'] else 'fp32'}  "
           f"{rate}  update {r['update_s']:.2f}s  {mem}", flush=True)
 
 

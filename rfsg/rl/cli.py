@@ -48,7 +48,8 @@ def _bench_train(args) -> int:
 def register_bench(bench_sub) -> None:
     p = bench_sub.add_parser("train", help="training frames/s, learner samples/s and peak memory (film, rfsg; 64, 128 px)")
     p.add_argument("--json", metavar="PATH", help="also write the results as JSON")
-    p.add_argument("--fusions", default="film,rfsg", help="comma-separated model.fusion values")
+    p.add_argument("--configs", default="configs/film.yaml,configs/rfsg.yaml",
+                   help="comma-separated model configs (the FGPrompt baseline and the full method by default)")
     p.add_argument("--resolutions", default="64,128", help="comma-separated env.resolution values")
     p.add_argument("--num-envs", type=int, default=4)
     p.add_argument("--num-steps", type=int, default=32, help="rollout length per update")
