@@ -207,16 +207,9 @@ class StepCore(nn.Module):
         return u, n.mean((2, 3))
 
     def _graph(self, image, detections, num_detections, masks, state, goal_node):
-        """SceneGraph.step with the goal node taken from the cache and F_Image computed by the caller."""
-        sg = self.policy.encoder.scene_graph
-        start = masks.view(-1) < 0.5
-        image = image.float()
-        with torch.autocast(image.device.type, enabled=False):
-            obs_node = torch.cat([image, sg.instance(detections, num_detections)], dim=-1)
-            mem = sg.memory.reset({k: v for k, v in state.items() if k != "rnn"}, masks)
-            mem = sg.memory.insert(mem, goal_node.float(), start)
-            mem = sg.memory.insert(mem, obs_node, torch.ones_like(start))
-            return sg.gcn(mem["graph_nodes"], mem["graph_adj"], mem["graph_valid"]), mem
+        """SceneGraph.update with the goal node taken from the cache and F_Image computed by the caller."""
+        mem = {k: v for k, v in state.items() if k != "rnn"}
+        return self.policy.encoder.scene_graph.update(image, detections, num_detections, mem, masks, goal_node)
 
 
 class CachedGoalPolicy:

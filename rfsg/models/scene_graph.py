@@ -253,15 +253,24 @@ class SceneGraph(nn.Module):
         if missing:
             raise KeyError(f"the scene graph needs the observation keys {missing} (the env's detector output, "
                            f"see docs/architecture.md); set model.scene_graph=false to run without them")
+        goal_nodes = self._goal_nodes(obs["imagegoal"], masks.view(-1) < 0.5)
+        image = self.node_encoder(obs["rgb"])
+        h_graph, mem = self.update(image, obs["detections"], obs["num_detections"], mem, masks, goal_nodes)
+        return h_graph, {k: v.detach() for k, v in mem.items()}
+
+    def update(self, image: torch.Tensor, detections: torch.Tensor, num_detections: torch.Tensor,
+               mem: dict[str, torch.Tensor], masks: torch.Tensor, goal_nodes: torch.Tensor):
+        """Reset, insert the goal node (where an episode starts) and the observation node, read out the GCN.
+
+        ``image`` is F_Image of the observation (B, 256); -> (H_graph, new memory, not detached).
+        """
         start = masks.view(-1) < 0.5
-        goal_nodes = self._goal_nodes(obs["imagegoal"], start)
-        image = self.node_encoder(obs["rgb"]).float()
+        image = image.float()
         # The memory and its argmax decisions stay float32 under autocast, so a bf16 update sees the
         # same graph a float32 rollout built.
         with torch.autocast(image.device.type, enabled=False):
-            obs_node = torch.cat([image, self.instance(obs["detections"], obs["num_detections"])], dim=-1)
+            obs_node = torch.cat([image, self.instance(detections, num_detections)], dim=-1)
             mem = self.memory.reset(mem, masks)
-            mem = self.memory.insert(mem, goal_nodes, start)
+            mem = self.memory.insert(mem, goal_nodes.float(), start)
             mem = self.memory.insert(mem, obs_node, torch.ones_like(start))
-            h_graph = self.gcn(mem["graph_nodes"], mem["graph_adj"], mem["graph_valid"])
-        return h_graph, {k: v.detach() for k, v in mem.items()}
+            return self.gcn(mem["graph_nodes"], mem["graph_adj"], mem["graph_valid"]), mem
