@@ -241,9 +241,9 @@ class ImageNavEnv(MiniWorldEnv):
         elif action == task.TURN_RIGHT:
             self.turn_agent(-cfg.turn_angle)
         self._path_length += float(np.linalg.norm(self.agent.pos - before))
-        cell = self._space.cell_of(float(self.agent.pos[0]), float(self.agent.pos[2]))
-        self._visits[cell] = self._visits.get(cell, 0) + 1
         x, z = float(self.agent.pos[0]), float(self.agent.pos[2])
+        cell = self._space.cell_of(x, z)
+        self._visits[cell] = self._visits.get(cell, 0) + 1
         distance = self._field.lookup(x, z)
         if not math.isfinite(distance):
             distance = self._distance
