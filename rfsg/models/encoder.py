@@ -21,11 +21,16 @@ COMPRESSED_CHANNELS = 32
 GRAPH_DIM = 32
 
 
-def images_to_float(images: torch.Tensor, resolution: int, key: str) -> torch.Tensor:
-    """uint8 (B, H, W, 3) -> float (B, 3, H, W) in [0, 1]."""
+def check_images(images: torch.Tensor, resolution: int, key: str) -> None:
+    """Raise unless ``images`` is (B, resolution, resolution, 3)."""
     if images.dim() != 4 or tuple(images.shape[1:]) != (resolution, resolution, 3):
         raise ValueError(f"observation '{key}' must be (B, {resolution}, {resolution}, 3) as set by "
                          f"env.resolution, got {tuple(images.shape)}")
+
+
+def images_to_float(images: torch.Tensor, resolution: int, key: str) -> torch.Tensor:
+    """uint8 (B, H, W, 3) -> float (B, 3, H, W) in [0, 1]."""
+    check_images(images, resolution, key)
     return images.permute(0, 3, 1, 2).float() / 255.0
 
 

@@ -23,7 +23,7 @@ import torch
 from torch import nn
 from torch.distributions import Categorical
 
-from rfsg.models.encoder import images_to_float
+from rfsg.models.encoder import check_images, images_to_float
 from rfsg.models.policy import RFSGPolicy
 from rfsg.models.resnet import ResNet9
 from rfsg.models.scene_graph import IMAGE_FEATURE_DIM
@@ -173,10 +173,7 @@ class StepCore(nn.Module):
         """uint8 (B, H, W, 3) -> float space-to-depth(4) blocks (B, 48, H/4, W/4) in [0, 1], straight from
         NHWC in one transpose (shared by the observation stream and the node encoder). Channel
         ``dy * 12 + dx * 3 + c`` holds pixel ``(4i + dy, 4j + dx)`` of colour c, as ``space_to_depth``."""
-        res = self.policy.encoder.resolution
-        if rgb.dim() != 4 or tuple(rgb.shape[1:]) != (res, res, 3):
-            raise ValueError(f"observation 'rgb' must be (B, {res}, {res}, 3) as set by env.resolution, "
-                             f"got {tuple(rgb.shape)}")
+        check_images(rgb, self.policy.encoder.resolution, "rgb")
         b, h, w, c = rgb.shape
         blocks = rgb.view(b, h // 4, 4, w // 4, 4, c).permute(0, 2, 4, 5, 1, 3).reshape(b, 16 * c, h // 4, w // 4)
         return blocks.float() / 255.0
