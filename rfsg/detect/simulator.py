@@ -1,8 +1,9 @@
 """The ``simulator`` detector: the renderer's ground-truth boxes through a detector-like noise model.
 
-The boxes come from the env's instance-id pass (``rfsg.envs.detections.IdPass``: occlusion-aware,
-visible extent) and the corruption from ``rfsg.envs.detections.apply_noise``, configured by the env
-section: ``env.det_miss_rate`` (each true box dropped with this probability), ``env.det_box_jitter``
+The boxes come from the instance ids the env's RGB pass writes to the stencil buffer
+(``rfsg.envs.detections.boxes_from_ids``: occlusion-aware, visible extent) and the corruption from
+``rfsg.envs.detections.apply_noise``, configured by the env section: ``env.det_miss_rate`` (each
+true box dropped with this probability), ``env.det_box_jitter``
 (each edge moves by N(0, jitter) times the box width/height), ``env.det_confidence_noise`` (true
 boxes score 1 - |N(0, sigma)|, clipped to [0.01, 1]) and ``env.det_false_positives`` (a Poisson
 number of boxes per frame, uniform centre, sides U(0.05, 0.4), confidence U(0.25, 1), random class).
