@@ -27,8 +27,9 @@ def test_vector_env_runs_episodes_and_reports_final_info():
                 fi = infos["final_info"]
                 for i in np.flatnonzero(fi["_success"]):
                     finished[i].append((fi["episode_id"][i], fi["success"][i], fi["spl"][i]))
-                    # SAME_STEP: the returned observation already belongs to the next episode.
-                    assert not np.array_equal(obs["imagegoal"][i], first_goals[i]) or len(finished[i]) % 2 == 0
+                    # SAME_STEP: the returned observation already belongs to the next episode, which
+                    # alternates between the worker's two episodes.
+                    assert np.array_equal(obs["imagegoal"][i], first_goals[i]) == (len(finished[i]) % 2 == 0)
             if all(len(v) >= 2 for v in finished.values()):
                 break
         # Worker i plays episodes i, i + 2, ... in order.
