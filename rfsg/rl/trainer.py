@@ -188,11 +188,14 @@ class Trainer:
             for i in np.flatnonzero(ended):
                 episodes.append(self._episode_metrics(infos, i))
                 self.episode_return[i] = 0.0
-            as_col = lambda x: torch.as_tensor(np.asarray(x, dtype=np.float32), device=self.device).unsqueeze(-1)  # noqa: E731
             st.insert(obs_to_torch(next_obs, self.device), new_state, action, log_prob.float(), value.float(),
-                      as_col(reward), as_col(ended), boot)
+                      self._column(reward), self._column(ended), boot)
         self.straggler.mark_done()
         return episodes
+
+    def _column(self, x) -> torch.Tensor:
+        """A per-env numpy vector as an ``(N, 1)`` float32 tensor on the device."""
+        return torch.as_tensor(np.asarray(x, dtype=np.float32), device=self.device).unsqueeze(-1)
 
     def _bootstrap_values(self, infos, terminated, truncated, new_state, action) -> torch.Tensor:
         """``V(final_obs)`` for envs cut off by the step limit (not for STOP), else 0 (see rfsg.rl.gae)."""
