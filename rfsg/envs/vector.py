@@ -41,17 +41,18 @@ def make_vector_env(env_cfg: EnvConfig, num_envs: int, seed: int, *, detector_cf
 
         fns = (env_fns(env_cfg, num_envs, seed, detector_cfg=detector_cfg) if episodes is None
                else eval_env_fns(env_cfg, list(episodes), num_envs, seed, detector_cfg=detector_cfg))
-        return AsyncVectorEnv(fns, context="forkserver", autoreset_mode=AutoresetMode.SAME_STEP, daemon=True)
-    shares = [None] * num_envs
-    if episodes is not None:
-        if isinstance(episodes, (str, Path)):
-            from rfsg.envs.episodes import episode_set_path, load_episodes
+    else:
+        shares = [None] * num_envs
+        if episodes is not None:
+            if isinstance(episodes, (str, Path)):
+                from rfsg.envs.episodes import episode_set_path, load_episodes
 
-            episodes = load_episodes(episode_set_path(episodes))
-        if len(episodes) < num_envs:
-            raise ConfigError(f"{len(episodes)} episodes cannot be shared by {num_envs} envs; use num_envs <= {len(episodes)}")
-        shares = split_episodes(list(episodes), num_envs)
-    fns = [_EnvFactory(env_cfg, shares[i], seed + i, detector_cfg) for i in range(num_envs)]
+                episodes = load_episodes(episode_set_path(episodes))
+            if len(episodes) < num_envs:
+                raise ConfigError(f"{len(episodes)} episodes cannot be shared by {num_envs} envs; "
+                                  f"use num_envs <= {len(episodes)}")
+            shares = split_episodes(list(episodes), num_envs)
+        fns = [_EnvFactory(env_cfg, shares[i], seed + i, detector_cfg) for i in range(num_envs)]
     return AsyncVectorEnv(fns, context="forkserver", autoreset_mode=AutoresetMode.SAME_STEP, daemon=True)
 
 
