@@ -160,8 +160,8 @@ class StepCore(nn.Module):
             u = torch.cat([u, f_env], dim=1)
             new_graph = (mem["graph_nodes"], mem["graph_valid"], mem["graph_adj"])
         visual = enc.visual_fc(enc.compression(u))
-        prev = p.prev_action_embedding((prev_actions.view(-1) + 1) * masks.view(-1).long())
-        out, rnn = p.core.step(torch.cat([visual, prev], dim=-1), state["rnn"], masks)
+        x = torch.cat([visual, p.embed_prev_actions(prev_actions, masks)], dim=-1)
+        out, rnn = p.core.step(x, state["rnn"], masks)
         return (p.actor(out), p.critic(out), rnn, *new_graph)
 
     @staticmethod

@@ -47,8 +47,11 @@ class RFSGPolicy(nn.Module):
     def _core_input(self, obs, state, prev_actions, masks, with_aux):
         graph_state = {k: v for k, v in state.items() if k != "rnn"}
         visual, aux, new_graph = self.encoder(obs, graph_state, masks, with_aux)
-        prev = self.prev_action_embedding(((prev_actions.view(-1) + 1) * masks.view(-1).long()))
-        return torch.cat([visual, prev], dim=-1), aux, new_graph
+        return torch.cat([visual, self.embed_prev_actions(prev_actions, masks)], dim=-1), aux, new_graph
+
+    def embed_prev_actions(self, prev_actions: torch.Tensor, masks: torch.Tensor) -> torch.Tensor:
+        """a_{t-1} embedded; index 0 ("episode start") where ``masks == 0``."""
+        return self.prev_action_embedding((prev_actions.view(-1) + 1) * masks.view(-1).long())
 
     def _step(self, obs, state, prev_actions, masks):
         x, _, new_graph = self._core_input(obs, state, prev_actions, masks, with_aux=False)
