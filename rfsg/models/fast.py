@@ -243,10 +243,11 @@ class CachedGoalPolicy:
         cache = {k: state[k] for k in self.cache_names}
         idx = stale.nonzero().view(-1)
         if idx.numel():
-            fresh = self._encode_goal(imagegoal if idx.numel() == imagegoal.shape[0] else imagegoal[idx])
+            every = idx.numel() == imagegoal.shape[0]
+            fresh = self._encode_goal(imagegoal if every else imagegoal[idx])
             for k, v in zip(self.cache_names, fresh):
-                cache[k] = v if idx.numel() == imagegoal.shape[0] else cache[k].index_copy(0, idx, v.to(cache[k].dtype))
-            cached = imagegoal.clone() if idx.numel() == imagegoal.shape[0] else cached.index_copy(0, idx, imagegoal[idx])
+                cache[k] = v if every else cache[k].index_copy(0, idx, v.to(cache[k].dtype))
+            cached = imagegoal.clone() if every else cached.index_copy(0, idx, imagegoal[idx])
         return cache, cached
 
     def forward_step(self, obs, state, prev_actions, masks):
