@@ -87,11 +87,13 @@ def test_noise_model_statistics():
 
 
 def test_pack_truncates_to_k():
-    rows = np.tile(np.arange(7, dtype=np.float32), (20, 1))
+    rows = np.arange(20 * 7, dtype=np.float32).reshape(20, 7)  # distinct rows; column 6 (pixels) is dropped
     det, n = pack(rows, 16)
     assert det.shape == (16, 6) and det.dtype == np.float32 and n.tolist() == [16] and n.dtype == np.int64
+    np.testing.assert_array_equal(det, rows[:16, :6])
     det, n = pack(rows[:3], 16)
     assert n.tolist() == [3] and not det[3:].any()
+    np.testing.assert_array_equal(det[:3], rows[:3, :6])
 
 
 def test_boxes_from_a_hand_made_id_image():
