@@ -77,14 +77,6 @@ def all_gather_objects(obj, info: DistInfo) -> list:
     return out
 
 
-def broadcast_object(obj, info: DistInfo):
-    if not info.distributed:
-        return obj
-    box = [obj]
-    dist.broadcast_object_list(box, src=0)
-    return box[0]
-
-
 class StragglerCounter:
     """Counts workers whose rollout is complete, to preempt the stragglers (``train.sync_frac``)."""
 
