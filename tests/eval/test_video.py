@@ -47,4 +47,7 @@ def test_path_grid_png(tmp_path):
     grid = path_grid([episode_path()] * 5, cols=3, cell=120)
     assert grid.shape[1] == 3 * (120 + 8) + 8 and grid.shape[2] == 3
     p = save_png(grid, tmp_path / "maps.png")
-    assert p.stat().st_size > 1000
+    from PIL import Image
+
+    assert (np.asarray(Image.open(p).convert("RGB")) == grid).all()  # PNG is lossless
+    assert (grid != 255).any(), "the grid must draw something"
