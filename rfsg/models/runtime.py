@@ -5,7 +5,7 @@ Rows (paper order): ``baseline`` (two ResNet9 streams summed, no fusion weights:
 cell times the training forward with the loss, ``evaluate_actions`` with gradients on), and
 ``scene_graph`` (the full method). The scene-graph row is split into ``node_encoding`` (the frozen
 ResNet9 on the frame), ``graph`` (instance MLP, memory update, GCN) and detection: ``detection_sim``
-(the env's ground-truth pass, ``IdPass.boxes`` + ``pack``) and ``detection_yolo`` (when ultralytics
+(the env's ground-truth pass, ``ImageNavEnv.ground_truth_boxes(render=False)`` + ``pack``) and ``detection_yolo`` (when ultralytics
 is importable). Columns: CPU on 1 thread, CPU on all threads, and CUDA when present.
 
 Backends: ``reference`` (``RFSGPolicy.act`` under ``no_grad``), ``fast`` (``rfsg.models.fast``, fp32),
