@@ -17,14 +17,28 @@ def is_success(called_stop: bool, distance: float, success_distance: float) -> b
     return bool(called_stop and distance < success_distance)
 
 
+def _efficiency(shortest: float, path_length: float) -> float:
+    """l / max(l, p), taken as 1 when l = 0: an episode that starts at the goal has nothing to waste."""
+    if shortest < 0 or path_length < 0:
+        raise ValueError(f"shortest ({shortest}) and path_length ({path_length}) must be >= 0")
+    return 1.0 if shortest == 0 else shortest / max(shortest, path_length)
+
+
 def spl(success: bool, shortest: float, path_length: float) -> float:
-    """SPL = S * l / max(p, l) (Anderson et al. 2018), ``l`` the start geodesic distance, ``p`` the path walked."""
-    return float(success) * shortest / max(path_length, shortest)
+    """SPL = S * l / max(p, l) (Anderson et al. 2018), ``l`` the start geodesic distance, ``p`` the path walked.
+
+    With l = 0 (start at the goal) SPL is S, habitat's convention."""
+    return float(success) * _efficiency(shortest, path_length)
 
 
 def soft_spl(final_distance: float, shortest: float, path_length: float) -> float:
-    """Habitat's soft SPL: max(0, 1 - d_T / l) * l / max(l, p)."""
-    return max(0.0, 1.0 - final_distance / shortest) * shortest / max(shortest, path_length)
+    """Habitat's soft SPL: max(0, 1 - d_T / l) * l / max(l, p).
+
+    With l = 0 the progress term is its limit for l -> 0: 1 if the agent ends on the goal (d_T = 0),
+    else 0, and the efficiency term is 1 as in :func:`spl`."""
+    if shortest == 0:
+        return float(final_distance <= 0) * _efficiency(shortest, path_length)
+    return max(0.0, 1.0 - final_distance / shortest) * _efficiency(shortest, path_length)
 
 
 def heading_error(dir_a: float, dir_b: float) -> float:

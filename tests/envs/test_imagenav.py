@@ -162,3 +162,20 @@ def test_episode_list_plays_in_order(env):
     finally:
         env2.close()
     assert ids == [e.episode_id for e in eps] + [eps[0].episode_id]
+
+
+def test_episode_that_starts_at_the_goal_scores_spl_of_success(env):
+    # No stored geodesic distance and start == goal: l = 0, which used to raise ZeroDivisionError.
+    from rfsg.envs.imagenav import ImageNavEnv
+
+    ep = load_episodes(episode_set_path("test_easy"))[0]
+    ep = Episode(episode_id="at_goal", scene_id=ep.scene_id, start_position=list(ep.goals[0]["position"]),
+                 start_rotation=ep.start_rotation, goals=ep.goals, info={})
+    env2 = ImageNavEnv(split="test", resolution=32, episodes=[ep])
+    try:
+        env2.reset()
+        *_, terminated, _, info = env2.step(0)
+    finally:
+        env2.close()
+    assert terminated and info["geodesic_distance"] == 0.0 and info["path_length"] == 0.0
+    assert info["success"] == 1.0 and info["spl"] == 1.0 and info["soft_spl"] == 1.0

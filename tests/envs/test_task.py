@@ -30,6 +30,28 @@ def test_soft_spl():
     assert task.soft_spl(5.0, 4.0, 2.0) == 0.0  # ended farther than it started
 
 
+@pytest.mark.parametrize("success, path, expected", [(True, 0.0, 1.0), (True, 3.5, 1.0), (False, 0.0, 0.0),
+                                                     (False, 2.0, 0.0)])
+def test_spl_with_start_at_goal_is_success(success, path, expected):
+    # l = 0: habitat's convention SPL = S, whatever was walked (no ZeroDivisionError).
+    assert task.spl(success, 0.0, path) == expected
+
+
+def test_soft_spl_with_start_at_goal():
+    assert task.soft_spl(0.0, 0.0, 0.0) == 1.0
+    assert task.soft_spl(0.0, 0.0, 2.5) == 1.0  # back on the goal after a detour
+    assert task.soft_spl(0.3, 0.0, 1.0) == 0.0  # progress term's limit for l -> 0 with d_T > 0
+    # Continuous in l away from 0: a tiny l behaves like an ordinary episode.
+    assert task.soft_spl(0.0, 1e-9, 1.0) == pytest.approx(1e-9)
+
+
+def test_spl_rejects_negative_lengths():
+    with pytest.raises(ValueError, match="must be >= 0"):
+        task.spl(True, -1.0, 2.0)
+    with pytest.raises(ValueError, match="must be >= 0"):
+        task.soft_spl(0.0, 2.0, -0.5)
+
+
 def test_heading_error_wraps():
     assert task.heading_error(0.1, -0.1) == pytest.approx(0.2)
     assert task.heading_error(math.pi - 0.1, -math.pi + 0.1) == pytest.approx(0.2)
