@@ -4,6 +4,11 @@ Poses follow Habitat: ``start_position``/``goals[i].position`` are ``[x, y, z]``
 is y = 0), rotations are ``[x, y, z, w]`` quaternions about y, and yaw 0 looks down -z. MiniWorld's
 heading ``dir`` (0 looks down +x) is ``yaw + pi/2``.
 
+The files are plain PointNav-v1, so habitat-lab's own ``PointNavDatasetV1`` loads them unchanged. The
+heading the goal image was taken with is ``info["goal_rotation"]``: habitat's ``NavigationGoal``
+rejects any goal key beside ``position`` and ``radius``, while ``info`` is free. Files written before
+that kept it in ``goals[0]["rotation"]``; :meth:`Episode.from_dict` still reads them.
+
 Difficulty bins by start-to-goal geodesic distance (the bins of Mezghani et al.'s Gibson ImageNav
 episodes): easy [1.5, 3) m, medium [3, 5) m, hard [5, 10] m.
 """
@@ -23,6 +28,8 @@ from rfsg.envs.scenes import SPLIT_SIZE, SPLITS, Scene, check_split, make_scene,
 
 DIFFICULTIES = {"easy": (1.5, 3.0), "medium": (3.0, 5.0), "hard": (5.0, 10.0)}
 EPISODE_KEYS = ("episode_id", "scene_id", "start_position", "start_rotation", "goals", "info")
+GOAL_ROTATION = "goal_rotation"
+"""The ``info`` key of the goal image's rotation quaternion [x, y, z, w]."""
 
 
 def yaw_quaternion(direction: float) -> list[float]:
@@ -51,9 +58,10 @@ class Episode:
     start_position: list[float]
     start_rotation: list[float]
     goals: list[dict] = field(default_factory=list)
-    """``[{"position": [x, y, z], "rotation": [x, y, z, w]}]``; the first goal is the one imaged."""
+    """``[{"position": [x, y, z]}]``, habitat's NavigationGoal; the first goal is the one imaged."""
     info: dict = field(default_factory=dict)
-    """``{"geodesic_distance": float, "difficulty": "easy" | "medium" | "hard" | "none"}``."""
+    """``{"geodesic_distance": float, "difficulty": "easy" | "medium" | "hard" | "none",
+    "goal_rotation": [x, y, z, w]}``; ``geodesic_distance`` may be absent (the env computes it)."""
 
     @property
     def start_xz(self) -> tuple[float, float]:
@@ -70,16 +78,29 @@ class Episode:
 
     @property
     def goal_dir(self) -> float:
-        return quaternion_heading(self.goals[0]["rotation"])
+        return quaternion_heading(self.info[GOAL_ROTATION])
 
     @classmethod
     def from_dict(cls, d: dict) -> Episode:
+        """One episode of a file, in the current layout or the old one (``goals[0]["rotation"]``)."""
         missing = [k for k in EPISODE_KEYS if k not in d]
         if missing:
             raise ValueError(f"episode {d.get('episode_id', '?')} lacks keys {missing}; an episode needs {list(EPISODE_KEYS)}")
-        if not d["goals"] or "position" not in d["goals"][0] or "rotation" not in d["goals"][0]:
-            raise ValueError(f"episode {d['episode_id']}: goals must be a non-empty list of {{position, rotation}}")
-        return cls(**{k: d[k] for k in EPISODE_KEYS})
+        goals = d["goals"]
+        if not isinstance(goals, list) or not goals or not all(isinstance(g, dict) and "position" in g for g in goals):
+            raise ValueError(f"episode {d['episode_id']}: goals must be a non-empty list of {{position}}")
+        info = dict(d["info"] or {})
+        if "rotation" in goals[0]:  # the old layout: move the heading to where habitat tolerates it
+            info.setdefault(GOAL_ROTATION, goals[0]["rotation"])
+            goals = [{k: v for k, v in g.items() if k != "rotation"} for g in goals]
+        if GOAL_ROTATION not in info:
+            raise ValueError(f"episode {d['episode_id']}: info has no '{GOAL_ROTATION}' (the goal image's rotation "
+                             "[x, y, z, w]); an official Habitat file is read by rfsg.envs.habitat.datasets")
+        rotation = info[GOAL_ROTATION]
+        if not isinstance(rotation, (list, tuple)) or len(rotation) != 4:
+            raise ValueError(f"episode {d['episode_id']}: info.{GOAL_ROTATION} must be a quaternion [x, y, z, w], "
+                             f"got {rotation!r}")
+        return cls(d["episode_id"], d["scene_id"], d["start_position"], d["start_rotation"], goals, info)
 
 
 def save_episodes(episodes: list[Episode], path: str | Path) -> None:
@@ -169,8 +190,9 @@ def sample_episode(scene: Scene, space: FreeSpace, rng: np.random.Generator, epi
             scene_id=scene.scene_id,
             start_position=[round(float(sx), 4), 0.0, round(float(sz), 4)],
             start_rotation=yaw_quaternion(start_dir),
-            goals=[{"position": [round(float(gx), 4), 0.0, round(float(gz), 4)], "rotation": yaw_quaternion(goal_dir)}],
-            info={"geodesic_distance": round(geo, 4), "difficulty": difficulty_of(geo)},
+            goals=[{"position": [round(float(gx), 4), 0.0, round(float(gz), 4)]}],
+            info={"geodesic_distance": round(geo, 4), "difficulty": difficulty_of(geo),
+                  GOAL_ROTATION: yaw_quaternion(goal_dir)},
         )
         return ep, field_
     return None

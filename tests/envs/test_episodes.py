@@ -3,6 +3,7 @@
 import gzip
 import json
 import math
+from dataclasses import asdict
 
 import numpy as np
 import pytest
@@ -22,7 +23,20 @@ def test_json_round_trip_is_exact_and_byte_stable(tmp_path):
     with gzip.open(tmp_path / "a.json.gz", "rt") as f:
         raw = json.load(f)["episodes"][0]
     assert set(raw) == {"episode_id", "scene_id", "start_position", "start_rotation", "goals", "info"}
-    assert set(raw["goals"][0]) == {"position", "rotation"} and set(raw["info"]) == {"geodesic_distance", "difficulty"}
+    # Plain PointNav-v1 (habitat's NavigationGoal takes only position/radius); the heading lives in info.
+    assert set(raw["goals"][0]) == {"position"}
+    assert set(raw["info"]) == {"geodesic_distance", "difficulty", "goal_rotation"}
+    assert quaternion_heading(raw["info"]["goal_rotation"]) == pytest.approx(eps[0].goal_dir)
+
+
+def test_old_layout_with_goal_rotation_in_goals_still_loads(tmp_path):
+    eps = generate_episodes("val", 3, 2, "easy")
+    old = [{**asdict(e), "goals": [{**e.goals[0], "rotation": e.info["goal_rotation"]}],
+            "info": {k: v for k, v in e.info.items() if k != "goal_rotation"}} for e in eps]
+    with gzip.open(tmp_path / "old.json.gz", "wt") as f:
+        json.dump({"episodes": old}, f)
+    loaded = load_episodes(tmp_path / "old.json.gz")
+    assert loaded == eps and loaded[1].goal_dir == pytest.approx(eps[1].goal_dir)
 
 
 def test_generation_is_a_function_of_split_and_seed():
@@ -67,5 +81,13 @@ def test_bad_files_and_names_say_what_is_wrong(tmp_path):
         episode_set_path("test_eazy")
     with pytest.raises(ValueError, match="lacks keys \\['start_rotation'"):
         Episode.from_dict({"episode_id": "1", "scene_id": "test/0", "start_position": [0, 0, 0], "goals": [], "info": {}})
+    no_heading = {"episode_id": "1", "scene_id": "test/0", "start_position": [0, 0, 0], "start_rotation": [0, 0, 0, 1],
+                  "goals": [{"position": [1, 0, 1]}], "info": {"geodesic_distance": 1.4}}
+    with pytest.raises(ValueError, match="info has no 'goal_rotation'.*rfsg.envs.habitat.datasets"):
+        Episode.from_dict(no_heading)
+    with pytest.raises(ValueError, match="must be a quaternion"):
+        Episode.from_dict({**no_heading, "info": {"goal_rotation": [0, 1]}})
+    with pytest.raises(ValueError, match="goals must be a non-empty list"):
+        Episode.from_dict({**no_heading, "goals": [{"radius": 1.0}]})
     with pytest.raises(ValueError, match="unknown difficulty"):
         generate_episodes("test", 0, 1, "extreme")

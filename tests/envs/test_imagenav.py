@@ -170,7 +170,7 @@ def test_episode_that_starts_at_the_goal_scores_spl_of_success(env):
 
     ep = load_episodes(episode_set_path("test_easy"))[0]
     ep = Episode(episode_id="at_goal", scene_id=ep.scene_id, start_position=list(ep.goals[0]["position"]),
-                 start_rotation=ep.start_rotation, goals=ep.goals, info={})
+                 start_rotation=ep.start_rotation, goals=ep.goals, info={"goal_rotation": ep.info["goal_rotation"]})
     env2 = ImageNavEnv(split="test", resolution=32, episodes=[ep])
     try:
         env2.reset()

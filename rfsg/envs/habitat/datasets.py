@@ -287,12 +287,15 @@ def summarize(dataset: HabitatDataset) -> dict:
 
 
 def is_official_episode_file(path: str | Path) -> bool:
-    """A habitat PointNav-v1/ImageNav-v1 file rather than rfsg's own episodes (whose goals carry a
-    ``rotation``): it has a content/ folder, or its first goal has no rotation."""
+    """A habitat PointNav-v1/ImageNav-v1 file rather than rfsg's own episodes (which carry the goal
+    heading in ``info["goal_rotation"]``, or in ``goals[0]["rotation"]`` in the old layout): it has a
+    content/ folder, or its first episode has neither."""
     if not is_habitat_episode_file(path):
         return False
     if has_content_dir(path):
         return True
     episodes = read_json_gz(path)["episodes"]
-    goal = (episodes[0].get("goals") or [{}])[0] if episodes and isinstance(episodes[0], dict) else {}
-    return isinstance(goal, dict) and "rotation" not in goal
+    first = episodes[0] if episodes and isinstance(episodes[0], dict) else {}
+    goal = (first.get("goals") or [{}])[0]
+    ours = (isinstance(goal, dict) and "rotation" in goal) or "goal_rotation" in (first.get("info") or {})
+    return not ours

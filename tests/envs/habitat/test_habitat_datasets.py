@@ -129,9 +129,12 @@ def test_episodes_inspect_reads_official_files(tmp_path, capsys):
     top = write_gz(tmp_path / "val_hard" / "val_hard.json.gz", {"episodes": []})
     write_gz(tmp_path / "val_hard" / "content" / "abc.json.gz", {"episodes": [hm3d_episode(0, "abc")]})
     single = write_gz(tmp_path / "val" / "val.json.gz", {"episodes": [gibson_episode(0)]})
-    ours = write_gz(tmp_path / "ours.json.gz", {"episodes": [{**gibson_episode(0), "goals": [
+    ours_old = write_gz(tmp_path / "ours_old.json.gz", {"episodes": [{**gibson_episode(0), "goals": [
         {"position": [0, 0, 0], "rotation": [0, 0, 0, 1]}]}]})
-    assert is_official_episode_file(top) and is_official_episode_file(single) and not is_official_episode_file(ours)
+    ours = write_gz(tmp_path / "ours.json.gz", {"episodes": [{**gibson_episode(0), "info": {
+        "geodesic_distance": 2.0, "goal_rotation": [0, 0, 0, 1]}}]})
+    assert is_official_episode_file(top) and is_official_episode_file(single)
+    assert not is_official_episode_file(ours) and not is_official_episode_file(ours_old)
     assert main(["episodes", "inspect", str(top)]) == 0
     out = capsys.readouterr().out
     assert "ImageNav-v1, 1 episodes, 1 scenes, 1 files" in out and "goal views: 1" in out
