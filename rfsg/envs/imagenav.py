@@ -1,7 +1,9 @@
 """``rfsg/ImageNav-v0``: Habitat-style image-goal navigation in procedural MiniWorld apartments.
 
 Observations: ``rgb`` and ``imagegoal`` (uint8 H x W x 3), ``detections`` (float32 K x 6) and
-``num_detections`` (int64 (1,)). Actions in Habitat numbering: 0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT,
+``num_detections`` (int64 (1,)), and the goal view's ``imagegoal_detections`` /
+``imagegoal_num_detections`` (same format, computed once per episode when the goal is rendered,
+through the same noise model). Actions in Habitat numbering: 0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT,
 3 TURN_RIGHT, 4 MOVE_BACKWARD (``num_actions=4`` drops the last). MiniWorld compiles every scene
 into display list 1, shared by all envs of a process; an env recompiles it (5 ms) when another env
 has overwritten it, so several envs in one process are correct but slow: use one per process.
@@ -116,12 +118,16 @@ class ImageNavEnv(MiniWorldEnv):
         self._in_init = False
         self.action_space = spaces.Discrete(cfg.num_actions)
         img = spaces.Box(0, 255, (cfg.resolution, cfg.resolution, 3), np.uint8)
+        det = spaces.Box(0.0, np.tile(np.array([1, 1, 1, 1, 1, len(CLASSES) - 1], np.float32), (cfg.max_detections, 1)),
+                         (cfg.max_detections, 6), np.float32)
+        count = spaces.Box(0, cfg.max_detections, (1,), np.int64)
         self.observation_space = spaces.Dict({
             "rgb": img,
             "imagegoal": img,
-            "detections": spaces.Box(0.0, np.tile(np.array([1, 1, 1, 1, 1, len(CLASSES) - 1], np.float32), (cfg.max_detections, 1)),
-                                     (cfg.max_detections, 6), np.float32),
-            "num_detections": spaces.Box(0, cfg.max_detections, (1,), np.int64),
+            "detections": det,
+            "num_detections": count,
+            "imagegoal_detections": det,
+            "imagegoal_num_detections": count,
         })
         self._noise_rng = np.random.default_rng(0)
 
@@ -214,6 +220,7 @@ class ImageNavEnv(MiniWorldEnv):
         self.agent.pos = np.array([ep.goal_xz[0], 0.0, ep.goal_xz[1]])
         self.agent.dir = self._goal_dir
         self._goal_image = self.render_obs()
+        self._goal_detections = self._detections()  # the id pass of the goal view just rendered
         self.agent.pos = np.array([ep.start_xz[0], 0.0, ep.start_xz[1]])
         self.agent.dir = ep.start_dir
         self.step_count = 0
@@ -353,15 +360,21 @@ class ImageNavEnv(MiniWorldEnv):
     def _distance_to_view(self) -> float:
         return task.distance_to_view(self._distance, self._angle(), self.cfg.success_distance)
 
-    def _observe(self) -> dict:
+    def _detections(self) -> tuple[np.ndarray, np.ndarray]:
+        """The packed (K, 6) detections and (1,) count of the frame last rendered, through the noise model."""
         cfg = self.cfg
-        rgb = self.render_obs()
         rows = self._boxes() if cfg.detections else np.zeros((0, 7), np.float32)
         if cfg.det_box_jitter or cfg.det_miss_rate or cfg.det_false_positives or cfg.det_confidence_noise:
             rows = apply_noise(rows, self._noise_rng, jitter=cfg.det_box_jitter, miss_rate=cfg.det_miss_rate,
                                false_positives=cfg.det_false_positives, confidence_noise=cfg.det_confidence_noise)
-        det, n = pack(rows, cfg.max_detections)
-        return {"rgb": rgb, "imagegoal": self._goal_image.copy(), "detections": det, "num_detections": n}
+        return pack(rows, cfg.max_detections)
+
+    def _observe(self) -> dict:
+        rgb = self.render_obs()
+        det, n = self._detections()
+        goal_det, goal_n = self._goal_detections
+        return {"rgb": rgb, "imagegoal": self._goal_image.copy(), "detections": det, "num_detections": n,
+                "imagegoal_detections": goal_det.copy(), "imagegoal_num_detections": goal_n.copy()}
 
     @property
     def scene(self) -> Scene:

@@ -57,6 +57,13 @@ class ModelConfig:
     """ReLU after the third GCN layer too, as Eq. 14 writes it; false = the official code (linear last layer)."""
     graph_goal_residual: bool = False
     """Add Conv1x1(F_goal) to F_env as the official code does; false = Eq. 15 exactly."""
+    graph_init_gain: float = 0.5
+    """Xavier-normal gain of the three GCN weight matrices (zero bias). 0.5 puts H_graph at about 5e-2 at
+    init with the normalised adjacency, and the GCN weight gradients within 10x of the fusion blocks'
+    (docs/model.md); 0.02 = the official init, under which H_graph is about 3e-6."""
+    graph_pin_goal: bool = True
+    """Keep the goal node in slot 0 for the whole episode: a full memory replaces the most similar of the
+    other nodes. false = the goal is a node like any other and can be replaced (docs/model.md)."""
     graph_dropout: float = 0.0
     """Dropout between GCN layers (official 0.1). Non-zero breaks the act / evaluate_actions equality in train mode."""
     node_encoder: str | None = None
@@ -85,6 +92,11 @@ class ModelConfig:
         for name in ("graph_nodes", "instance_dim", "hidden_size", "num_recurrent_layers", "prev_action_dim"):
             if getattr(self, name) <= 0:
                 raise ConfigError(f"'model.{name}' must be positive, got {getattr(self, name)}")
+        if self.scene_graph and self.graph_pin_goal and self.graph_nodes < 2:
+            raise ConfigError(f"'model.graph_nodes' must be at least 2 with model.graph_pin_goal=true (slot 0 holds "
+                              f"the goal), got {self.graph_nodes}")
+        if self.graph_init_gain <= 0:
+            raise ConfigError(f"'model.graph_init_gain' must be positive, got {self.graph_init_gain}")
         if not 0.0 <= self.graph_dropout < 1.0:
             raise ConfigError(f"'model.graph_dropout' must lie in [0, 1), got {self.graph_dropout}")
         if self.class_log_offset <= 0:

@@ -50,7 +50,8 @@ class GoalFusionEncoder(nn.Module):
             if node_encoder is None:
                 raise ValueError("the scene graph needs a node encoder (see rfsg.models.scene_graph)")
             self.scene_graph = SceneGraph(node_encoder, cfg.graph_nodes, cfg.instance_dim, cfg.class_log_offset,
-                                          cfg.graph_adjacency_norm, cfg.graph_last_relu, cfg.graph_dropout, GRAPH_DIM)
+                                          cfg.graph_adjacency_norm, cfg.graph_last_relu, cfg.graph_dropout, GRAPH_DIM,
+                                          init_gain=cfg.graph_init_gain, pin_goal=cfg.graph_pin_goal)
             if cfg.instance_mlp_frozen:
                 self.scene_graph.instance.requires_grad_(False)
             c = STAGE_CHANNELS[-1]

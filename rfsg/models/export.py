@@ -3,7 +3,8 @@
 The export is the fast path of ``rfsg.models.fast`` as two graphs, written by the legacy TorchScript
 exporter (``dynamo=False``; the dynamo exporter needs onnxscript):
 
-- ``<out>.goal.onnx``: ``imagegoal`` uint8 (B, H, W, 3) -> the goal cache (run where an episode starts);
+- ``<out>.goal.onnx``: ``imagegoal`` uint8 (B, H, W, 3), ``imagegoal_detections`` (B, K, 6),
+  ``imagegoal_num_detections`` (B, 1) -> the goal cache (run where an episode starts);
 - ``<out>``: the step, inputs ``rgb, detections, num_detections, prev_actions, masks``, the recurrent
   state ``rnn`` (B, layers, hidden) and, with the scene graph, the graph memory ``graph_nodes``,
   ``graph_valid``, ``graph_adj``, then the goal cache; outputs ``logits, value`` and the new state.
@@ -22,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from rfsg.models.fast import STEP_INPUTS, STEP_OUTPUTS, CachedGoalPolicy, GoalEncoder, StepCore
+from rfsg.models.fast import GOAL_INPUTS, STEP_INPUTS, STEP_OUTPUTS, CachedGoalPolicy, GoalEncoder, StepCore
 
 FORMAT = "rfsg-onnx-v1"
 OPSET = 17
@@ -43,6 +44,8 @@ def _example(policy, batch: int):
         "imagegoal": torch.randint(0, 256, (batch, res, res, 3), dtype=torch.uint8, generator=g),
         "detections": torch.rand(batch, 4, 6, generator=g),
         "num_detections": torch.full((batch, 1), 2, dtype=torch.long),
+        "imagegoal_detections": torch.rand(batch, 4, 6, generator=g),
+        "imagegoal_num_detections": torch.full((batch, 1), 3, dtype=torch.long),
     }
     return {k: v.to(device) for k, v in obs.items()}
 
@@ -63,7 +66,7 @@ def export_onnx(policy, out: str | Path, paired: bool = False) -> tuple[Path, Pa
     device = obs["rgb"].device
     state = policy.initial_state(2, device)
     with torch.no_grad():
-        cache = goal_enc(obs["imagegoal"])
+        cache = goal_enc(*[obs[k] for k in GOAL_INPUTS])
     batch = {0: "batch"}
     with warnings.catch_warnings():
         # Shape checks traced as constants, the GRU batch note (h0 is an input here), the legacy-exporter notice.
@@ -85,9 +88,10 @@ def export_onnx(policy, out: str | Path, paired: bool = False) -> tuple[Path, Pa
 
 def _export_graphs(goal_enc, step, obs, state, cache, out, batch):
     device = obs["rgb"].device
-    torch.onnx.export(goal_enc, (obs["imagegoal"],), str(goal_path(out)), input_names=["imagegoal"],
-                      output_names=list(step.cache_names), opset_version=OPSET, dynamo=False,
-                      dynamic_axes={n: batch for n in ("imagegoal", *step.cache_names)})
+    goal_axes = {n: batch for n in (*GOAL_INPUTS, *step.cache_names)}
+    goal_axes["imagegoal_detections"] = {0: "batch", 1: "max_detections"}
+    torch.onnx.export(goal_enc, tuple(obs[k] for k in GOAL_INPUTS), str(goal_path(out)), input_names=list(GOAL_INPUTS),
+                      output_names=list(step.cache_names), opset_version=OPSET, dynamo=False, dynamic_axes=goal_axes)
     prev = torch.zeros(2, 1, dtype=torch.long, device=device)
     masks = torch.tensor([[0.0], [1.0]], device=device)
     args = (obs["rgb"], obs["detections"], obs["num_detections"], prev, masks,
@@ -152,13 +156,19 @@ class OnnxPolicy(CachedGoalPolicy):
         # The exporter drops inputs a graph does not read (detections without the scene graph).
         self._all_names = (*STEP_INPUTS, *self.state_names, *self.cache_names)
         self._used = {i.name for i in self.step_session.get_inputs()}
+        self._goal_used = {i.name for i in self.goal_session.get_inputs()}
 
     def base_initial_state(self, batch_size, device):
         return {k: torch.zeros(batch_size, *s, device=device) for k, s in self.meta["state"].items()}
 
-    def _encode_goal(self, imagegoal):
-        out = self.goal_session.run(None, {"imagegoal": imagegoal.cpu().numpy()})
-        return tuple(torch.from_numpy(o) for o in out)
+    def _encode_goal(self, *goal):
+        feed = {}
+        for name, t in zip(GOAL_INPUTS, goal):
+            if name in self._goal_used:
+                a = t.detach().cpu().numpy()
+                feed[name] = a.astype(np.int64) if name == "imagegoal_num_detections" else (
+                    a if a.dtype == np.uint8 else a.astype(np.float32, copy=False))
+        return tuple(torch.from_numpy(o) for o in self.goal_session.run(None, feed))
 
     def _run_step(self, tensors):
         feed = {}
@@ -190,6 +200,7 @@ def parity_check(policy, path: str | Path, steps: int = 50, reset_at: int | None
         masks = torch.full((batch, 1), 0.0 if t in (0, reset_at) else 1.0, device=device)
         if t == reset_at:
             obs["imagegoal"] = torch.randint(0, 256, obs["imagegoal"].shape, dtype=torch.uint8, generator=g).to(device)
+            obs["imagegoal_detections"] = torch.rand(obs["imagegoal_detections"].shape, generator=g).to(device)
         obs["rgb"] = torch.randint(0, 256, obs["rgb"].shape, dtype=torch.uint8, generator=g).to(device)
         with torch.no_grad():
             v1, a1, l1, s_ref = policy.act(obs, s_ref, prev, masks, deterministic=True)

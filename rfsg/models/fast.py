@@ -2,7 +2,7 @@
 
 Eq. 1 fuses ``Y_i = W1_i(g_i) * u_i + W2_i(g_i) . g_i``: both weight maps, the whole goal stream
 ``g_1..g_4``, the goal gate ``Conv(F_goal)`` of Eq. 16 and the goal's scene-graph node depend on the
-goal image alone, which is fixed for an episode. ``GoalEncoder`` computes them (the *goal cache*);
+goal image (and its detections, for the node) alone, which is fixed for an episode. ``GoalEncoder`` computes them (the *goal cache*);
 ``StepCore`` runs what changes every step (the observation stream, the fusion products, the scene
 graph, the GRU and the heads) from that cache. The arithmetic is the reference path's, op for op,
 so fp32 outputs match ``RFSGPolicy.act`` to rounding.
@@ -26,9 +26,10 @@ from torch.distributions import Categorical
 from rfsg.models.encoder import check_images, images_to_float
 from rfsg.models.policy import RFSGPolicy
 from rfsg.models.resnet import ResNet9
-from rfsg.models.scene_graph import IMAGE_FEATURE_DIM
+from rfsg.models.scene_graph import goal_detections
 
 STEP_INPUTS = ("rgb", "detections", "num_detections", "prev_actions", "masks")
+GOAL_INPUTS = ("imagegoal", "imagegoal_detections", "imagegoal_num_detections")
 STEP_OUTPUTS = ("logits", "value")
 
 
@@ -52,13 +53,15 @@ def graph_state_names(policy: RFSGPolicy) -> tuple[str, ...]:
 
 
 class GoalEncoder(nn.Module):
-    """uint8 goal images (B, H, W, 3) -> the goal cache (``goal_cache_names`` order)."""
+    """uint8 goal images (B, H, W, 3) and their detections (B, K, 6), counts (B, 1) -> the goal cache
+    (``goal_cache_names`` order)."""
 
     def __init__(self, policy: RFSGPolicy):
         super().__init__()
         self.policy = policy
 
-    def forward(self, imagegoal: torch.Tensor) -> tuple[torch.Tensor, ...]:
+    def forward(self, imagegoal: torch.Tensor, imagegoal_detections: torch.Tensor,
+                imagegoal_num_detections: torch.Tensor) -> tuple[torch.Tensor, ...]:
         enc = self.policy.encoder
         norm = enc.normalizer
         x = images_to_float(imagegoal, enc.resolution, "imagegoal")
@@ -71,9 +74,8 @@ class GoalEncoder(nn.Module):
             out.append(g if fusion.term2 is None else fusion.term2(g))
         if enc.scene_graph is not None:
             out.append(enc.goal_gate(g).flatten(1))
-            # The env gives no detections for the goal image: its instance part is zeros (SceneGraph._goal_nodes).
-            image = enc.scene_graph.node_encoder(imagegoal).float()
-            out.append(torch.cat([image, image.new_zeros(image.shape[0], enc.scene_graph.node_dim - IMAGE_FEATURE_DIM)], 1))
+            sg = enc.scene_graph
+            out.append(sg.goal_node(sg.node_encoder(imagegoal), imagegoal_detections, imagegoal_num_detections))
             if enc.goal_residual is not None:
                 out.append(enc.goal_residual(g))
         return tuple(out)
@@ -212,15 +214,16 @@ class StepCore(nn.Module):
 class CachedGoalPolicy:
     """The policy API (``initial_state``, ``act``, ``get_value``) over an encode-goal / step pair.
 
-    Subclasses provide ``_encode_goal(imagegoal) -> tuple`` and ``_run_step(tensors) -> tuple`` on
-    torch tensors; this class keeps the goal cache (and the goal image it came from) in the state.
+    Subclasses provide ``_encode_goal(imagegoal, imagegoal_detections, imagegoal_num_detections) -> tuple``
+    and ``_run_step(tensors) -> tuple`` on torch tensors; this class keeps the goal cache (and the goal
+    image it came from) in the state.
     """
 
     state_names: tuple[str, ...]
     cache_names: tuple[str, ...]
     template: dict[str, torch.Tensor]  # batch-1 zeros of every cache tensor
 
-    def _encode_goal(self, imagegoal):
+    def _encode_goal(self, imagegoal, imagegoal_detections, imagegoal_num_detections):
         raise NotImplementedError
 
     def _run_step(self, tensors):
@@ -232,7 +235,10 @@ class CachedGoalPolicy:
             state[name] = t.to(device).expand(batch_size, *t.shape[1:]).clone()
         return state
 
-    def _refresh_goal(self, imagegoal, state, masks):
+    def _refresh_goal(self, obs, state, masks):
+        """The goal cache for ``obs``: re-encoded (image and detections) where an episode starts or the
+        goal image changed."""
+        imagegoal = obs["imagegoal"]
         cached = state.get("goal_image")
         stale = masks.view(-1) < 0.5
         if cached is None or cached.shape != imagegoal.shape:
@@ -244,7 +250,8 @@ class CachedGoalPolicy:
         idx = stale.nonzero().view(-1)
         if idx.numel():
             every = idx.numel() == imagegoal.shape[0]
-            fresh = self._encode_goal(imagegoal if every else imagegoal[idx])
+            inputs = (imagegoal, *goal_detections(obs))
+            fresh = self._encode_goal(*(inputs if every else [t[idx] for t in inputs]))
             for k, v in zip(self.cache_names, fresh):
                 cache[k] = v if every else cache[k].index_copy(0, idx, v.to(cache[k].dtype))
             cached = imagegoal.clone() if every else cached.index_copy(0, idx, imagegoal[idx])
@@ -252,7 +259,7 @@ class CachedGoalPolicy:
 
     def forward_step(self, obs, state, prev_actions, masks):
         """-> (logits, value, new_state)."""
-        cache, goal_image = self._refresh_goal(obs["imagegoal"], state, masks)
+        cache, goal_image = self._refresh_goal(obs, state, masks)
         tensors = [obs["rgb"], obs["detections"], obs["num_detections"], prev_actions, masks]
         tensors += [state[k] for k in self.state_names] + [cache[k] for k in self.cache_names]
         logits, value, *new = self._run_step(tensors)
@@ -290,7 +297,8 @@ class FastPolicy(CachedGoalPolicy):
         self.device = device
         res = policy.encoder.resolution
         with torch.inference_mode():
-            zero = self._encode_eager(torch.zeros(1, res, res, 3, dtype=torch.uint8, device=device))
+            zero = self._encode_eager(torch.zeros(1, res, res, 3, dtype=torch.uint8, device=device),
+                                      torch.zeros(1, 1, 6, device=device), torch.zeros(1, 1, dtype=torch.long, device=device))
         self.template = {k: torch.zeros_like(v) for k, v in zip(self.cache_names, zero)}
         self.template["goal_image"] = torch.zeros(1, res, res, 3, dtype=torch.uint8, device=device)
         self._goal_fn, self._step_fn = self.goal_encoder, self.step_core
@@ -304,13 +312,13 @@ class FastPolicy(CachedGoalPolicy):
     def _autocast(self):
         return torch.autocast(self.device.type, dtype=torch.bfloat16, enabled=self.bf16)
 
-    def _encode_eager(self, imagegoal):
+    def _encode_eager(self, *goal):
         with self._autocast():
-            return self.goal_encoder(imagegoal)
+            return self.goal_encoder(*goal)
 
-    def _encode_goal(self, imagegoal):
+    def _encode_goal(self, *goal):
         with torch.inference_mode(), self._autocast():
-            return tuple(t.float() for t in self._goal_fn(imagegoal))
+            return tuple(t.float() for t in self._goal_fn(*goal))
 
     def _run_step(self, tensors):
         with torch.inference_mode(), self._autocast():

@@ -6,10 +6,15 @@ stage (256) of a frozen, pre-trained ResNet9 on the raw image, and F_Instance (E
 
 Memory (part of the recurrent state, so PPO's evaluate_actions sees what act saw): up to N nodes per
 environment, emptied where ``masks == 0``; the goal is inserted at the start of an episode and the
-observation at every step. While there is room a node goes in the first free slot; when the memory is
-full it replaces the most similar node (highest cosine), as the official code does. The adjacency
-G (Eq. 13: cosine similarity, 1 on the diagonal = the self-loops) is kept up to date incrementally:
-an insertion computes only the new node's row.
+observation at every step. With ``pin_goal`` (the default) the goal node sits in slot 0 for the whole
+episode and observations only ever go to slots 1..N-1: the first free one while there is room, else the
+one holding the most similar observation node (highest cosine; the lowest slot on a tie). Without it the
+goal is a node like any other, as in the official code, and can be replaced. The adjacency G (Eq. 13:
+cosine similarity, 1 on the diagonal = the self-loops) is kept up to date incrementally: an insertion
+computes only the new node's row.
+
+The goal node has the same two parts as every other node: F_Image of the goal image and the instance
+feature of its detections (the env's ``imagegoal_detections`` / ``imagegoal_num_detections``).
 
 Everything is batched over environments with validity masks; stored nodes are constants (the
 detached memory), the node inserted in this step carries the instance MLP's gradient.
@@ -101,6 +106,15 @@ def export_node_encoder(policy: nn.Module, path: str | Path, source: str = "") -
     tmp.replace(path)
 
 
+def goal_detections(obs: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
+    """``(imagegoal_detections, imagegoal_num_detections)`` of ``obs``; no detections (one zero row,
+    count 0) when the keys are absent."""
+    if "imagegoal_detections" in obs:
+        return obs["imagegoal_detections"], obs["imagegoal_num_detections"]
+    b, device = obs["imagegoal"].shape[0], obs["imagegoal"].device
+    return torch.zeros(b, 1, 6, device=device), torch.zeros(b, 1, dtype=torch.long, device=device)
+
+
 class InstanceEncoder(nn.Module):
     """F_Instance (Eq. 11): ``MLP([x1, y1, x2, y2, log(c + offset), conf])`` averaged over valid detections."""
 
@@ -121,12 +135,14 @@ class InstanceEncoder(nn.Module):
 class SceneGraphMemory:
     """Batched per-environment node memory: ``nodes`` (B, N, D), ``valid`` (B, N) in {0, 1}, ``adj`` (B, N, N).
 
-    Valid slots always form a prefix (slots fill in order and are only overwritten, never freed,
-    until the episode ends).
+    Slots are only overwritten, never freed, until the episode ends. ``pin_goal``: slot 0 is the goal's
+    (``insert_goal``), and ``insert`` chooses among slots 1..N-1 only, so the goal is never replaced.
     """
 
-    def __init__(self, capacity: int, dim: int):
-        self.capacity, self.dim = capacity, dim
+    def __init__(self, capacity: int, dim: int, pin_goal: bool = True):
+        if pin_goal and capacity < 2:
+            raise ValueError(f"a memory with a pinned goal needs at least 2 slots, got {capacity}")
+        self.capacity, self.dim, self.pin_goal = capacity, dim, pin_goal
 
     def initial(self, batch_size: int, device) -> dict[str, torch.Tensor]:
         n, d = self.capacity, self.dim
@@ -146,13 +162,34 @@ class SceneGraphMemory:
             "graph_adj": mem["graph_adj"] * m[:, None, None],
         }
 
+    def insert_goal(self, mem: dict[str, torch.Tensor], feature: torch.Tensor, where: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Insert the goal node ``feature`` (B, D) where ``where`` (B,) is True: into slot 0 with ``pin_goal``,
+        else like any node."""
+        if not self.pin_goal:
+            return self.insert(mem, feature, where)
+        slot = torch.zeros(feature.shape[0], dtype=torch.long, device=feature.device)
+        return self._put(mem, feature, where, slot, self._similarity(mem, feature))
+
     def insert(self, mem: dict[str, torch.Tensor], feature: torch.Tensor, where: torch.Tensor) -> dict[str, torch.Tensor]:
-        """Insert ``feature`` (B, D) into the memories where ``where`` (B,) is True."""
+        """Insert ``feature`` (B, D) into the memories where ``where`` (B,) is True: the first free slot, or
+        when there is none the valid slot whose node is most similar (cosine); never slot 0 with ``pin_goal``."""
+        valid = mem["graph_valid"] > 0.5
+        sim = self._similarity(mem, feature)
+        allowed = torch.arange(self.capacity, device=valid.device) >= int(self.pin_goal)  # (N,)
+        free = allowed & ~valid
+        first_free = free.float().argmax(1)  # the first maximum: the lowest free slot
+        most_similar = sim.masked_fill(~(allowed & valid), float("-inf")).argmax(1)
+        slot = torch.where(free.any(1), first_free, most_similar)
+        return self._put(mem, feature, where, slot, sim)
+
+    @staticmethod
+    def _similarity(mem: dict[str, torch.Tensor], feature: torch.Tensor) -> torch.Tensor:
+        """Cosine of ``feature`` (B, D) with every stored node -> (B, N)."""
+        return torch.einsum("bnd,bd->bn", F.normalize(mem["graph_nodes"], dim=-1), F.normalize(feature, dim=-1))
+
+    def _put(self, mem, feature, where, slot, sim):
+        """Write ``feature`` into ``slot`` (B,) where ``where``, with its adjacency row and column."""
         nodes, valid, adj = mem["graph_nodes"], mem["graph_valid"] > 0.5, mem["graph_adj"]
-        sim = torch.einsum("bnd,bd->bn", F.normalize(nodes, dim=-1), F.normalize(feature, dim=-1))
-        count = valid.sum(1)
-        most_similar = sim.masked_fill(~valid, float("-inf")).argmax(1)
-        slot = torch.where(count >= self.capacity, most_similar, count.clamp(max=self.capacity - 1))
         put = F.one_hot(slot, self.capacity).bool() & where.view(-1, 1)  # (B, N)
         new_valid = valid | put
         # The new node's row: cosine to every other (unchanged) node, 1 to itself (the self-loop).
@@ -177,13 +214,14 @@ class SceneGraphMemory:
 
 
 class GraphConv(nn.Module):
-    """``G_hat H W + b`` (one layer of Eq. 14); xavier-normal weights with gain 0.02 and zero bias (official)."""
+    """``G_hat H W + b`` (one layer of Eq. 14); xavier-normal weights with ``gain`` and zero bias
+    (the official code uses gain 0.02)."""
 
-    def __init__(self, in_dim: int, out_dim: int):
+    def __init__(self, in_dim: int, out_dim: int, gain: float = 0.5):
         super().__init__()
         self.weight = nn.Parameter(torch.empty(in_dim, out_dim))
         self.bias = nn.Parameter(torch.zeros(out_dim))
-        nn.init.xavier_normal_(self.weight, gain=0.02)
+        nn.init.xavier_normal_(self.weight, gain=gain)
 
     def forward(self, adj: torch.Tensor, h: torch.Tensor) -> torch.Tensor:
         return adj @ (h @ self.weight) + self.bias
@@ -193,10 +231,10 @@ class GCN(nn.Module):
     """Three graph convolutions 288 -> 128 -> 64 -> 32 with ReLU, averaged over the valid nodes: H_graph (Eq. 14)."""
 
     def __init__(self, in_dim: int, out_dim: int = 32, norm: str = "symmetric", last_relu: bool = True,
-                 dropout: float = 0.0):
+                 dropout: float = 0.0, init_gain: float = 0.5):
         super().__init__()
         dims = (in_dim, 128, 64, out_dim)
-        self.layers = nn.ModuleList(GraphConv(dims[i], dims[i + 1]) for i in range(3))
+        self.layers = nn.ModuleList(GraphConv(dims[i], dims[i + 1], init_gain) for i in range(3))
         self.norm, self.last_relu = norm, last_relu
         self.dropout = nn.Dropout(dropout)
 
@@ -225,27 +263,36 @@ class SceneGraph(nn.Module):
 
     def __init__(self, node_encoder: NodeEncoder, capacity: int = 16, instance_dim: int = 32,
                  class_log_offset: float = 2.0, norm: str = "symmetric", last_relu: bool = True,
-                 dropout: float = 0.0, out_dim: int = 32):
+                 dropout: float = 0.0, out_dim: int = 32, init_gain: float = 0.5, pin_goal: bool = True):
         super().__init__()
         self.node_encoder = node_encoder
         self.instance = InstanceEncoder(instance_dim, class_log_offset)
         self.node_dim = IMAGE_FEATURE_DIM + instance_dim
-        self.memory = SceneGraphMemory(capacity, self.node_dim)
-        self.gcn = GCN(self.node_dim, out_dim, norm, last_relu, dropout)
+        self.memory = SceneGraphMemory(capacity, self.node_dim, pin_goal)
+        self.gcn = GCN(self.node_dim, out_dim, norm, last_relu, dropout, init_gain)
 
     def initial_state(self, batch_size: int, device) -> dict[str, torch.Tensor]:
         return self.memory.initial(batch_size, device)
 
-    def _goal_nodes(self, goal: torch.Tensor, start: torch.Tensor) -> torch.Tensor:
+    def goal_node(self, image: torch.Tensor, detections: torch.Tensor, num_detections: torch.Tensor) -> torch.Tensor:
+        """``[F_Image ; F_Instance]`` of goal images (Eq. 12), float32 whatever the autocast: the same
+        node the observation gets, from the goal view's F_Image (B, 256) and detections."""
+        with torch.autocast(image.device.type, enabled=False):
+            return torch.cat([image.float(), self.instance(detections, num_detections)], dim=-1)
+
+    def _goal_nodes(self, obs: dict[str, torch.Tensor], start: torch.Tensor) -> torch.Tensor:
         """Node features of the goal images of starting episodes (zeros elsewhere, never read).
 
-        Only those goals are encoded; the env gives no detections for the goal image, so its
-        instance part is the empty-set feature, zeros.
+        Only those goals are encoded. Their detections are ``obs["imagegoal_detections"]`` /
+        ``obs["imagegoal_num_detections"]``; without those keys (a caller that has none) the instance
+        part is the empty-set feature, zeros.
         """
+        goal = obs["imagegoal"]
         nodes = torch.zeros(goal.shape[0], self.node_dim, device=goal.device)
         idx = start.nonzero().squeeze(1)
         if idx.numel():
-            nodes[idx, :IMAGE_FEATURE_DIM] = self.node_encoder(goal[idx]).float()
+            det, num = goal_detections(obs)
+            nodes = nodes.index_copy(0, idx, self.goal_node(self.node_encoder(goal[idx]), det[idx], num[idx]))
         return nodes
 
     def step(self, obs: dict[str, torch.Tensor], mem: dict[str, torch.Tensor], masks: torch.Tensor):
@@ -253,7 +300,7 @@ class SceneGraph(nn.Module):
         if missing:
             raise KeyError(f"the scene graph needs the observation keys {missing} (the env's detector output, "
                            f"see docs/architecture.md); set model.scene_graph=false to run without them")
-        goal_nodes = self._goal_nodes(obs["imagegoal"], masks.view(-1) < 0.5)
+        goal_nodes = self._goal_nodes(obs, masks.view(-1) < 0.5)
         image = self.node_encoder(obs["rgb"])
         h_graph, mem = self.update(image, obs["detections"], obs["num_detections"], mem, masks, goal_nodes)
         return h_graph, {k: v.detach() for k, v in mem.items()}
@@ -271,6 +318,6 @@ class SceneGraph(nn.Module):
         with torch.autocast(image.device.type, enabled=False):
             obs_node = torch.cat([image, self.instance(detections, num_detections)], dim=-1)
             mem = self.memory.reset(mem, masks)
-            mem = self.memory.insert(mem, goal_nodes.float(), start)
+            mem = self.memory.insert_goal(mem, goal_nodes.float(), start)
             mem = self.memory.insert(mem, obs_node, torch.ones_like(start))
             return self.gcn(mem["graph_nodes"], mem["graph_adj"], mem["graph_valid"]), mem

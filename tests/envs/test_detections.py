@@ -103,3 +103,62 @@ def test_boxes_from_a_hand_made_id_image():
     rows = boxes_from_ids(ids, np.array([5.0, 9.0]), min_pixels=1)
     np.testing.assert_allclose(rows, [[2 / 8, 1 / 4, 5 / 8, 3 / 4, 1, 5, 6], [7 / 8, 3 / 4, 1, 1, 1, 9, 1]])
     assert len(boxes_from_ids(ids, np.array([5.0, 9.0]), min_pixels=2)) == 1
+
+
+def test_goal_detections_are_the_goal_views_ground_truth(env):
+    """``imagegoal_detections`` = the boxes of the goal view (rendered again at the goal pose), fixed for the episode."""
+    differs = 0
+    for seed in range(30):
+        obs, _ = env.reset(seed=seed)
+        n = int(obs["imagegoal_num_detections"][0])
+        start = (env.agent.pos.copy(), env.agent.dir)
+        env.agent.pos = np.array([env.episode.goal_xz[0], 0.0, env.episode.goal_xz[1]])
+        env.agent.dir = env.episode.goal_dir
+        np.testing.assert_array_equal(env.render_obs(), obs["imagegoal"])
+        truth, count = pack(env.ground_truth_boxes(render=False), env.cfg.max_detections)
+        np.testing.assert_array_equal(obs["imagegoal_detections"], truth)
+        assert n == int(count[0])
+        env.agent.pos, env.agent.dir = start
+        differs += not np.array_equal(obs["detections"], obs["imagegoal_detections"])
+        for action in (1, 2, 1):
+            nxt, *_ = env.step(action)
+            np.testing.assert_array_equal(nxt["imagegoal_detections"], obs["imagegoal_detections"])
+            assert nxt["imagegoal_num_detections"].tolist() == [n]
+        if differs >= 3 and n > 0:
+            break
+    assert differs >= 3 and n > 0
+
+
+def test_goal_detections_go_through_the_noise_model():
+    """Every true box missed and Poisson(4) false positives: the goal detections are the false positives only."""
+    from rfsg.envs.imagenav import ImageNavEnv
+
+    e = ImageNavEnv(split="test", resolution=64, seed=0, det_miss_rate=1.0, det_false_positives=4.0)
+    try:
+        counts, truths = [], 0
+        for seed in range(40):
+            obs, _ = e.reset(seed=seed)
+            n = int(obs["imagegoal_num_detections"][0])
+            rows = obs["imagegoal_detections"][:n]
+            assert ((rows[:, 4] >= 0.25) & (rows[:, 4] <= 1.0)).all()  # false positives' confidence U(0.25, 1)
+            assert np.all(obs["imagegoal_detections"][n:] == 0)
+            counts.append(n)
+            e.agent.pos = np.array([e.episode.goal_xz[0], 0.0, e.episode.goal_xz[1]])
+            e.agent.dir = e.episode.goal_dir
+            truths += len(e.ground_truth_boxes()) > 0
+        assert 3.0 <= np.mean(counts) <= 5.0, np.mean(counts)  # Poisson(4), 40 draws: sd of the mean 0.32
+        assert truths >= 10  # the goal views did show objects, all dropped
+    finally:
+        e.close()
+
+
+def test_goal_detections_off_with_the_detections_switch():
+    from rfsg.envs.imagenav import ImageNavEnv
+
+    e = ImageNavEnv(split="test", resolution=64, seed=0, detections=False)
+    try:
+        for seed in range(5):
+            obs, _ = e.reset(seed=seed)
+            assert obs["imagegoal_num_detections"].tolist() == [0] and not obs["imagegoal_detections"].any()
+    finally:
+        e.close()

@@ -23,9 +23,15 @@ def random_obs(batch, resolution, generator, max_det=8):
     num = torch.randint(0, max_det + 1, (*batch, 1), generator=generator)
     det = torch.cat([boxes[..., [0, 2, 1, 3]], conf, cls], dim=-1)
     det = det * (torch.arange(max_det) < num).unsqueeze(-1)
-    return {
+    obs = {
         "rgb": torch.randint(0, 256, shape, dtype=torch.uint8, generator=generator),
         "imagegoal": torch.randint(0, 256, shape, dtype=torch.uint8, generator=generator),
         "detections": det,
         "num_detections": num,
     }
+    goal_num = torch.randint(1, max_det + 1, (*batch, 1), generator=generator)
+    goal_det = torch.rand(*batch, max_det, 6, generator=generator).sort(dim=-1).values  # sorted: x1 <= x2, y1 <= y2
+    goal_det[..., 5] = torch.randint(0, 80, (*batch, max_det), generator=generator).float()
+    obs["imagegoal_detections"] = goal_det * (torch.arange(max_det) < goal_num).unsqueeze(-1)
+    obs["imagegoal_num_detections"] = goal_num
+    return obs

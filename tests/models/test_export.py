@@ -45,7 +45,7 @@ def test_state_and_memory_are_explicit_inputs_and_outputs(rfsg_export):
         assert name in inputs and f"new_{name}" in outputs
     assert outputs[:2] == ["logits", "value"]
     goal = onnx.load(str(goal_path(path)))
-    assert [i.name for i in goal.graph.input] == ["imagegoal"]
+    assert [i.name for i in goal.graph.input] == ["imagegoal", "imagegoal_detections", "imagegoal_num_detections"]
     assert [o.name for o in goal.graph.output] == [n for n in inputs if n.startswith("goal_")]
 
 
