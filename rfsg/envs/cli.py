@@ -1,4 +1,4 @@
-"""``rfsg episodes generate|inspect`` and ``rfsg bench env``. Heavy modules are imported inside the handlers."""
+"""``rfsg episodes generate|export|inspect`` and ``rfsg bench env``. Heavy modules are imported inside the handlers."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ SHIPPED = [(s, d, 50) for s in ("val", "test", "test_unseen") for d in ("easy", 
 
 
 def register(sub) -> None:
-    p = sub.add_parser("episodes", help="generate or inspect ImageNav episode files (Habitat-style JSON.gz)")
+    p = sub.add_parser("episodes", help="generate, export or inspect ImageNav episode files (Habitat PointNav-v1 JSON.gz)")
     esub = p.add_subparsers(dest="episodes_cmd", metavar="CMD")
     p.set_defaults(func=lambda args: p.print_help() or 2)
 
@@ -24,6 +24,15 @@ def register(sub) -> None:
     g.add_argument("--out", help="output .json.gz (default rfsg/data/episodes/<split>_<difficulty>.json.gz)")
     g.add_argument("--shipped", action="store_true", help="regenerate all shipped sets (val/test/test_unseen x easy/medium/hard)")
     g.set_defaults(func=_generate)
+
+    x = esub.add_parser("export", help="write episode sets in habitat's split layout ({split}/{split}.json.gz + content/)",
+                        description="Write each set as DIR/{split}/{split}.json.gz plus one DIR/{split}/content/{scene}.json.gz "
+                                    "per scene, the layout habitat-lab's PointNavDatasetV1 reads with content_scenes. "
+                                    "The split is named after the set (test_easy) or the file (mine.json.gz -> mine).")
+    x.add_argument("sets", nargs="*", help="shipped set names (test_hard) or rfsg .json.gz files; default: every shipped set")
+    x.add_argument("--habitat", required=True, metavar="DIR", help="output folder")
+    x.add_argument("--split", default=None, help="split name for a single set (default: the set's name)")
+    x.set_defaults(func=_export)
 
     i = esub.add_parser("inspect", help="summarise an episode file; optionally draw one episode's map")
     i.add_argument("path", help="a .json.gz file or a shipped set name such as test_hard")
@@ -54,6 +63,31 @@ def _generate(args) -> int:
         out = args.out if (args.out and not args.shipped) else EPISODE_DIR / f"{split}_{difficulty or 'all'}.json.gz"
         save_episodes(eps, out)
         print(f"{out}: {len(eps)} episodes in {len({e.scene_id for e in eps})} scenes")
+    return 0
+
+
+def _export(args) -> int:
+    from dataclasses import asdict
+    from pathlib import Path
+
+    from rfsg.envs.episodes import episode_set_path, load_episodes, shipped_episode_sets
+    from rfsg.envs.habitat.datasets import write_habitat_split
+
+    sets = args.sets or shipped_episode_sets()
+    if args.split and len(sets) != 1:
+        print(f"rfsg episodes export: --split names one split, but {len(sets)} sets were given")
+        return 2
+    for name in sets:
+        try:
+            path = episode_set_path(name)
+            split = args.split or path.name.removesuffix(".json.gz")
+            eps = load_episodes(path)
+            files = write_habitat_split([asdict(e) for e in eps], args.habitat, split)
+        except (FileNotFoundError, ValueError) as e:  # unknown set, or a file that is not rfsg's layout
+            print(f"rfsg episodes export: {e}")
+            return 2
+        print(f"{files[0]}: {len(eps)} episodes in {len(files) - 1} content/ scene files")
+    print(f"habitat: dataset.type=PointNav-v1 dataset.data_path={Path(args.habitat) / '{split}' / '{split}.json.gz'}")
     return 0
 
 

@@ -21,6 +21,9 @@ def register(sub) -> None:
                    help="episode split (default: eval.split)")
     p.add_argument("--difficulty", choices=["easy", "medium", "hard", "all"], default=None)
     p.add_argument("--episodes", type=int, default=None, help="first N episodes of each difficulty (default all)")
+    p.add_argument("--episodes-file", default=None, metavar="PATH",
+                   help="evaluate this episode file instead of the shipped split: an rfsg .json.gz (MiniWorld) "
+                        "or, with env.backend=habitat, a habitat split file such as val/val.json.gz")
     p.add_argument("--num-envs", type=int, default=None, help="parallel environments (one process each)")
     p.add_argument("--agent", choices=["policy", "random", "oracle"], default=None,
                    help="policy (needs --checkpoint), random (lower bound) or oracle (shortest path, upper bound)")

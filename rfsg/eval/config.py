@@ -14,6 +14,10 @@ class EvalConfig:
     """Which difficulty of the split to run; all runs every difficulty and reports each."""
     episodes: int | None = None
     """Run the first N episodes of each selected difficulty (null: all of them)."""
+    episodes_file: str | None = None
+    """Evaluate this episode file instead of the split's shipped sets: an rfsg file (generated, or a
+    user's own) on the MiniWorld backend, or a habitat PointNav-v1/ImageNav-v1 split file on the
+    habitat backend (it replaces env.habitat.data_path). null: the shipped ``{split}_{difficulty}`` sets."""
     num_envs: int = 2
     """Parallel environments (one process each)."""
     agent: Literal["policy", "random", "oracle"] = "policy"

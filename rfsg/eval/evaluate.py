@@ -20,7 +20,8 @@ def resolve_config(args):
 
     flags: dict = {"eval": {}}
     for name, key in (("split", "split"), ("difficulty", "difficulty"), ("episodes", "episodes"),
-                      ("num_envs", "num_envs"), ("agent", "agent"), ("video_format", "video_format")):
+                      ("episodes_file", "episodes_file"), ("num_envs", "num_envs"), ("agent", "agent"),
+                      ("video_format", "video_format")):
         if getattr(args, name, None) is not None:
             flags["eval"][key] = getattr(args, name)
     if getattr(args, "video", False):
@@ -68,6 +69,7 @@ def settings_of(cfg: Config) -> dict:
     return {
         "backend": e.backend,
         "split": e.split,
+        **({"episodes_file": cfg.eval.episodes_file} if cfg.eval.episodes_file else {}),
         "success_distance": e.success_distance,
         "max_steps": e.max_steps,
         "num_actions": e.num_actions,
@@ -93,6 +95,8 @@ def select_episodes(cfg: Config) -> list:
 
         return eval_episodes(run_config(cfg).env, cfg.eval.split, cfg.eval.difficulty, cfg.eval.episodes)
     wanted = DIFFICULTIES if cfg.eval.difficulty == "all" else (cfg.eval.difficulty,)
+    if cfg.eval.episodes_file:
+        return _episodes_of_file(cfg.eval.episodes_file, wanted, cfg.eval.episodes)
     chosen = []
     for d in wanted:
         of_d = load_episodes(episode_set_path(f"{cfg.eval.split}_{d}"))
@@ -100,9 +104,37 @@ def select_episodes(cfg: Config) -> list:
     return chosen
 
 
+def _episodes_of_file(path: str, wanted, limit: int | None) -> list:
+    """The episodes of an rfsg file whose ``info.difficulty`` is in ``wanted`` (a file without
+    difficulties counts as all of them), the first ``limit`` of each, in file order."""
+    from rfsg.envs.episodes import load_episodes
+    from rfsg.envs.habitat.datasets import is_official_episode_file
+
+    if not Path(path).is_file():
+        raise ConfigError(f"--episodes-file {path}: no such file")
+    if is_official_episode_file(path):
+        raise ConfigError(f"--episodes-file {path} is an official habitat episode file (its scenes are not "
+                          "MiniWorld scenes); evaluate it with env.backend=habitat (docs/habitat.md)")
+    counts: dict[str, int] = {}
+    chosen = []
+    for ep in load_episodes(path):
+        d = ep.info.get("difficulty")
+        if d in DIFFICULTIES and d not in wanted:
+            continue
+        counts[d] = counts.get(d, 0) + 1
+        if limit is None or counts[d] <= limit:
+            chosen.append(ep)
+    if not chosen:
+        raise ConfigError(f"--episodes-file {path} has no {'/'.join(wanted)} episodes")
+    return chosen
+
+
 def run_config(cfg: Config) -> Config:
-    """The config the envs run with: ``eval.max_steps`` and ``eval.split`` replace the env's."""
+    """The config the envs run with: ``eval.max_steps`` and ``eval.split`` replace the env's, and on
+    the habitat backend ``eval.episodes_file`` replaces ``env.habitat.data_path``."""
     env = dataclasses.replace(cfg.env, max_steps=cfg.eval.max_steps, split=cfg.eval.split)
+    if cfg.eval.episodes_file and env.backend == "habitat":
+        env = dataclasses.replace(env, habitat=dataclasses.replace(env.habitat, data_path=cfg.eval.episodes_file))
     return dataclasses.replace(cfg, env=env)
 
 
@@ -132,7 +164,8 @@ def evaluate(cfg: Config, policy=None, *, checkpoint: str | None = None, out: st
         raise ConfigError("--video and --maps draw the MiniWorld floor plans (rfsg.envs.maps); with "
                           f"env.backend={cfg.env.backend} run without them")
     rc = run_config(cfg)
-    out_dir = Path(out or Path(ec.out_dir) / f"{ec.agent}-{ec.split}-{ec.difficulty}")
+    source = Path(ec.episodes_file).name.removesuffix(".json.gz") if ec.episodes_file else ec.split
+    out_dir = Path(out or Path(ec.out_dir) / f"{ec.agent}-{source}-{ec.difficulty}")
     agent = make_agent(ec.agent, cfg, resolve_device(cfg.device), policy)
     episodes = select_episodes(cfg) if episodes is None else episodes
     factory = None
@@ -142,7 +175,7 @@ def evaluate(cfg: Config, policy=None, *, checkpoint: str | None = None, out: st
                 return None
             return EpisodeRecorder(episodes[index], first_obs, rc, out_dir / "videos", agent.name, CLASSES)
     if not quiet:
-        print(f"rfsg eval: {ec.agent} agent on {len(episodes)} {ec.split} episodes ({ec.difficulty}), "
+        print(f"rfsg eval: {ec.agent} agent on {len(episodes)} {source} episodes ({ec.difficulty}), "
               f"{min(ec.num_envs, len(episodes))} envs", flush=True)
     t0 = time.time()
     own = envs is None
@@ -166,7 +199,8 @@ def evaluate(cfg: Config, policy=None, *, checkpoint: str | None = None, out: st
             envs.close()
     elapsed = time.time() - t0
     results = [r.result for r in runs]
-    meta = {"agent": ec.agent, "checkpoint": checkpoint, "split": ec.split, "difficulty": ec.difficulty,
+    meta = {"agent": ec.agent, "checkpoint": checkpoint, "split": ec.split, "episodes_file": ec.episodes_file,
+            "difficulty": ec.difficulty,
             "num_envs": envs.num_envs, "wall_time_s": round(elapsed, 2)}
     summary = summarize(results, settings_of(rc), meta, ec.spl_interval, cfg.seed)
     csv_path = Path(csv_path or out_dir / "episodes.csv")
@@ -179,7 +213,7 @@ def evaluate(cfg: Config, policy=None, *, checkpoint: str | None = None, out: st
     written += [r.video for r in runs if r.video]
     if not quiet:
         head = title or f"{ec.agent} agent" + (f" {checkpoint}" if checkpoint else "")
-        print(format_table(summary, f"{head} | split {ec.split} | {elapsed:.1f} s"))
+        print(format_table(summary, f"{head} | {f'episodes {ec.episodes_file}' if ec.episodes_file else f'split {ec.split}'} | {elapsed:.1f} s"))
         shown = ", ".join(str(p) for p in written[:4])
         print(f"wrote {shown}" + (f" and {len(written) - 4} more videos" if len(written) > 4 else ""))
     return summary, runs

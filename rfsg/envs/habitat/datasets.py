@@ -286,6 +286,39 @@ def summarize(dataset: HabitatDataset) -> dict:
     }
 
 
+def write_json_gz(data: Any, path: str | Path) -> Path:
+    """Compact JSON, gzipped with no name and mtime 0 so that rewriting gives the same bytes."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "wb") as f, gzip.GzipFile(filename="", fileobj=f, mode="wb", mtime=0) as gz:
+        gz.write(json.dumps(data, separators=(",", ":")).encode())
+    return path
+
+
+def write_habitat_split(episodes: list[dict], out_dir: str | Path, split: str) -> list[Path]:
+    """Write ``episodes`` (PointNav-v1 dicts) as habitat lays out a split: ``{out_dir}/{split}/{split}.json.gz``
+    holding ``{"episodes": []}`` and one ``content/{scene}.json.gz`` per scene (habitat's scene name,
+    the basename of ``scene_id`` without extension), episodes in their given order. Returns the files."""
+    if not split or "/" in split or split in (".", ".."):
+        raise HabitatDatasetError(f"split name must be a plain folder name, got {split!r}")
+    if not episodes:
+        raise HabitatDatasetError(f"split {split!r} has no episodes to write")
+    by_scene: dict[str, list[dict]] = {}
+    scene_ids: dict[str, str] = {}
+    for e in episodes:
+        scene = scene_from_scene_path(e["scene_id"])
+        if scene_ids.setdefault(scene, e["scene_id"]) != e["scene_id"]:
+            raise HabitatDatasetError(
+                f"scenes {scene_ids[scene]!r} and {e['scene_id']!r} would share content/{scene}{CONTENT_EXT}; "
+                "habitat names a scene by the basename of its path, so export them as separate splits")
+        by_scene.setdefault(scene, []).append(e)
+    root = Path(out_dir) / split
+    files = [write_json_gz({"episodes": []}, root / f"{split}.json.gz")]
+    files += [write_json_gz({"episodes": eps}, root / CONTENT_DIR / f"{scene}{CONTENT_EXT}")
+              for scene, eps in sorted(by_scene.items())]
+    return files
+
+
 def is_official_episode_file(path: str | Path) -> bool:
     """A habitat PointNav-v1/ImageNav-v1 file rather than rfsg's own episodes (which carry the goal
     heading in ``info["goal_rotation"]``, or in ``goals[0]["rotation"]`` in the old layout): it has a
