@@ -94,3 +94,51 @@ def test_vector_env_workers_run_the_yolo_detector(tmp_path):
     assert counts[0] > 0
     np.testing.assert_allclose(obs["detections"], boxes, atol=1e-5)
     assert obs["num_detections"].tolist() == [[counts[0]]]
+
+
+class BrightQuadrants:
+    """A small image detector: one box per image quadrant whose mean brightness exceeds 100, with that
+    mean / 255 as confidence and the quadrant index as class. Counts the images it sees."""
+
+    max_detections = K
+
+    def __init__(self):
+        self.images = 0
+
+    def __call__(self, images):
+        from rfsg.detect.base import check_images, pack_detections
+
+        images = check_images(images)
+        self.images += len(images)
+        per_image = []
+        for img in images:
+            h, w = img.shape[:2]
+            rows = []
+            for q, (y, x) in enumerate(((0, 0), (0, 1), (1, 0), (1, 1))):
+                mean = img[y * h // 2:(y + 1) * h // 2, x * w // 2:(x + 1) * w // 2].mean()
+                if mean > 100:
+                    rows.append([x / 2, y / 2, (x + 1) / 2, (y + 1) / 2, mean / 255, q])
+            per_image.append(np.asarray(rows, np.float32).reshape(-1, 6))
+        return pack_detections(per_image, K)
+
+
+def test_detector_wrapper_fills_the_goal_detections_once_per_goal():
+    from rfsg.detect.wrapper import DetectorObservation
+
+    detector = BrightQuadrants()
+    env = DetectorObservation(imagenav(detections=False), detector)
+    try:
+        seen = 0
+        for seed in range(3):
+            obs, _ = env.reset(seed=seed)
+            boxes, counts = BrightQuadrants()(obs["imagegoal"][None])
+            for _ in range(4):
+                np.testing.assert_array_equal(obs["imagegoal_detections"], boxes[0])
+                assert obs["imagegoal_num_detections"].tolist() == [counts[0]]
+                assert env.observation_space.contains(obs)
+                obs, *_ = env.step(2)
+            seen += counts[0]
+        assert seen > 0
+        assert detector.images == 3 * 5 + 3  # every frame (reset + 4 steps) and each episode's goal once
+    finally:
+        env.close()

@@ -68,18 +68,24 @@ def semantic_detections(semantic: np.ndarray, instance_class: Mapping[int, int],
     return np.asarray(rows, dtype=np.float32).reshape(-1, 6)
 
 
-def adapt_observation(hab_obs: Mapping[str, np.ndarray], detections: np.ndarray, max_detections: int) -> dict:
-    """habitat's ``{"rgb", "imagegoal", ...}`` -> ``{"rgb", "imagegoal", "detections", "num_detections"}``."""
+def adapt_observation(hab_obs: Mapping[str, np.ndarray], detections: np.ndarray, max_detections: int,
+                      goal_detections: np.ndarray | None = None) -> dict:
+    """habitat's ``{"rgb", "imagegoal", ...}`` -> ``{"rgb", "imagegoal", "detections", "num_detections",
+    "imagegoal_detections", "imagegoal_num_detections"}``; ``goal_detections`` (n, 6) rows of the goal
+    image (None: none)."""
     missing = [k for k in ("rgb", "imagegoal") if k not in hab_obs]
     if missing:
         raise KeyError(f"habitat observation lacks {missing} (has {sorted(hab_obs)}); the task needs an RGB "
                        "sensor named rgb and the image-goal sensor")
     dets, n = pad_detections(detections, max_detections)
+    goal_dets, goal_n = pad_detections(np.zeros((0, 6)) if goal_detections is None else goal_detections, max_detections)
     return {
         "rgb": np.ascontiguousarray(np.asarray(hab_obs["rgb"])[..., :3], dtype=np.uint8),
         "imagegoal": np.ascontiguousarray(np.asarray(hab_obs["imagegoal"])[..., :3], dtype=np.uint8),
         "detections": dets,
         "num_detections": n,
+        "imagegoal_detections": goal_dets,
+        "imagegoal_num_detections": goal_n,
     }
 
 

@@ -3,7 +3,8 @@
 habitat-lab >= 0.3's ``habitat.gym`` environment (``GymHabitatEnv``: its ImageNav task, Nav-v0, with
 habitat's measures) is built from ``env.*`` / ``env.habitat.*`` (``settings.py``) and adapted by the
 pure functions of ``adapter.py``: observations ``rgb``, ``imagegoal``, ``detections``,
-``num_detections``; ``info`` with habitat's own distance_to_goal / success / spl / soft_spl /
+``num_detections``, ``imagegoal_detections``, ``imagegoal_num_detections`` (the detector run on the
+goal image once per goal); ``info`` with habitat's own distance_to_goal / success / spl / soft_spl /
 collisions; ``terminated`` on STOP, ``truncated`` at the step limit.
 
 Needs habitat-sim (conda, GPU/EGL) and habitat-lab; see docs/habitat.md.
@@ -117,13 +118,18 @@ class HabitatImageNavEnv(gym.Env):
             self.habitat_env.episode_iterator = itertools.cycle(chosen)
         n, k = int(env_cfg.resolution), int(env_cfg.max_detections)
         image = gym.spaces.Box(0, 255, (n, n, 3), np.uint8)
+        det = gym.spaces.Box(0.0, np.tile(np.array([1, 1, 1, 1, 1, self._max_class()], np.float32), (k, 1)),
+                             dtype=np.float32)
+        count = gym.spaces.Box(0, k, (1,), np.int64)
         self.observation_space = gym.spaces.Dict({
             "rgb": image,
             "imagegoal": image,
-            "detections": gym.spaces.Box(0.0, np.tile(np.array([1, 1, 1, 1, 1, self._max_class()], np.float32), (k, 1)),
-                                         dtype=np.float32),
-            "num_detections": gym.spaces.Box(0, k, (1,), np.int64),
+            "detections": det,
+            "num_detections": count,
+            "imagegoal_detections": det,
+            "imagegoal_num_detections": count,
         })
+        self._goal_seen = None  # (goal image, its detection rows) of the last goal detected
         self.action_space = gym.spaces.Discrete(int(env_cfg.num_actions))
         self._instance_class: dict[int, int] = {}
         self._scene_of_classes = None
@@ -152,6 +158,17 @@ class HabitatImageNavEnv(gym.Env):
             return dets[0, : int(counts[0])]
         return np.zeros((0, 6), np.float32)
 
+    def _goal_detections(self, obs) -> np.ndarray:
+        """The detector's rows for the goal image, computed once per goal image. None with
+        ``semantic=True`` (the semantic sensor sees the agent's view, not the goal's) or no detector."""
+        if self.semantic or self.detector is None:
+            return np.zeros((0, 6), np.float32)
+        goal = np.ascontiguousarray(np.asarray(obs["imagegoal"])[..., :3], dtype=np.uint8)
+        if self._goal_seen is None or not np.array_equal(self._goal_seen[0], goal):
+            dets, counts = self.detector(goal[None])
+            self._goal_seen = (goal, dets[0, : int(counts[0])])
+        return self._goal_seen[1]
+
     def _refresh_instance_classes(self) -> None:
         scene = self.habitat_env.current_episode.scene_id
         if scene == self._scene_of_classes:
@@ -175,7 +192,7 @@ class HabitatImageNavEnv(gym.Env):
         return distance_to_view(d, angle, float(self.cfg.success_distance))
 
     def _observe(self, obs) -> dict:
-        out = adapt_observation(obs, self._detections(obs), int(self.cfg.max_detections))
+        out = adapt_observation(obs, self._detections(obs), int(self.cfg.max_detections), self._goal_detections(obs))
         self._last_rgb = out["rgb"]
         return out
 

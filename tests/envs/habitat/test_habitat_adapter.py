@@ -32,7 +32,9 @@ def test_adapt_observation_contract():
     }
     rows = np.array([[0.1, 0.2, 0.3, 0.4, 0.9, 56], [0.5, 0.5, 1.0, 1.0, 0.5, 62]], np.float32)
     obs = adapt_observation(hab, rows, max_detections=3)
-    assert set(obs) == {"rgb", "imagegoal", "detections", "num_detections"}
+    assert set(obs) == {"rgb", "imagegoal", "detections", "num_detections", "imagegoal_detections",
+                        "imagegoal_num_detections"}
+    assert obs["imagegoal_num_detections"].tolist() == [0] and not obs["imagegoal_detections"].any()
     assert obs["rgb"].shape == (8, 8, 3) and obs["rgb"].dtype == np.uint8
     np.testing.assert_array_equal(obs["rgb"], hab["rgb"][..., :3])
     np.testing.assert_array_equal(obs["imagegoal"], hab["imagegoal"])
@@ -40,6 +42,10 @@ def test_adapt_observation_contract():
     np.testing.assert_array_equal(obs["detections"][:2], rows)
     assert not obs["detections"][2].any()
     assert obs["num_detections"].dtype == np.int64 and obs["num_detections"].tolist() == [2]
+    goal = adapt_observation(hab, rows, max_detections=3, goal_detections=rows[1:])
+    np.testing.assert_array_equal(goal["imagegoal_detections"], np.concatenate([rows[1:], np.zeros((2, 6))]))
+    assert goal["imagegoal_num_detections"].dtype == np.int64 and goal["imagegoal_num_detections"].tolist() == [1]
+    np.testing.assert_array_equal(goal["detections"], obs["detections"])
     with pytest.raises(KeyError, match=r"lacks \['imagegoal'\]"):
         adapt_observation({"rgb": hab["rgb"]}, rows, 3)
 
@@ -132,3 +138,22 @@ def test_gym_api_variants():
     assert unpack_step(({"o": 1}, 0.5, True, {"m": 1})) == ({"o": 1}, 0.5, True, {"m": 1})
     assert unpack_step(({"o": 1}, 0.5, False, True, {"m": 1})) == ({"o": 1}, 0.5, True, {"m": 1})
     assert unpack_reset(({"o": 1}, {})) == {"o": 1} and unpack_reset({"o": 1}) == {"o": 1}
+
+
+def test_habitat_env_runs_the_detector_on_each_new_goal_image():
+    """``HabitatImageNavEnv._goal_detections`` without a simulator (the method reads only its detector)."""
+    from rfsg.envs.habitat.env import HabitatImageNavEnv
+    from tests.detect.test_scene_graph_detectors import BrightQuadrants
+
+    env = object.__new__(HabitatImageNavEnv)
+    env.detector, env.semantic, env._goal_seen = BrightQuadrants(), False, None
+    goal = np.zeros((8, 8, 3), np.uint8)
+    goal[:4, 4:] = 200  # the top-right quadrant is bright
+    for _ in range(3):
+        rows = env._goal_detections({"imagegoal": goal, "rgb": goal})
+        np.testing.assert_allclose(rows, [[0.5, 0.0, 1.0, 0.5, 200 / 255, 1]], rtol=1e-6)
+    assert env.detector.images == 1
+    goal2 = np.full((8, 8, 3), 150, np.uint8)
+    assert len(env._goal_detections({"imagegoal": goal2})) == 4 and env.detector.images == 2
+    env.semantic = True  # semantic boxes come from the agent's view only: none for the goal
+    assert env._goal_detections({"imagegoal": goal}).shape == (0, 6)
