@@ -11,8 +11,16 @@ VENV_YOLO ?= .venv-yolo
 PY_YOLO := $(VENV_YOLO)/bin/python
 STAMP_YOLO := $(VENV_YOLO)/.installed
 YOLO_TEST_ARGS ?= tests/detect
+# A third venv with habitat-lab's real dataset code, for the test that loads every shipped episode file
+# in habitat-lab's own reader: habitat-lab pins numpy 1.26.4 and gym 0.23 (constraints-habitat.txt).
+VENV_HABITAT ?= .venv-habitat
+PY_HABITAT := $(VENV_HABITAT)/bin/python
+STAMP_HABITAT := $(VENV_HABITAT)/.installed
+HABITAT_DEPS := numpy numpy-quaternion attrs gym hydra-core omegaconf numba tqdm pillow imageio \
+	opencv-python-headless pytest pytest-timeout
+HABITAT_TEST_ARGS ?= tests/envs/habitat/test_habitat_lab_reader.py
 
-.PHONY: install install-yolo demo test bench results clean
+.PHONY: install install-yolo install-habitat demo test bench results clean
 
 $(PY):
 	python3 -m venv $(VENV)
@@ -35,12 +43,23 @@ $(STAMP_YOLO): $(PY_YOLO) pyproject.toml constraints-yolo.txt
 
 install-yolo: $(STAMP_YOLO)
 
+$(PY_HABITAT):
+	python3 -m venv $(VENV_HABITAT)
+
+$(STAMP_HABITAT): $(PY_HABITAT) constraints-habitat.txt
+	$(PY_HABITAT) -m pip install -q --no-deps -c constraints-habitat.txt habitat-lab
+	$(PY_HABITAT) -m pip install -q --no-warn-conflicts -c constraints-habitat.txt $(HABITAT_DEPS)
+	touch $(STAMP_HABITAT)
+
+install-habitat: $(STAMP_HABITAT)
+
 demo: install
 	$(VENV)/bin/rfsg demo
 
-test: install install-yolo
+test: install install-yolo install-habitat
 	$(PY) -m pytest $(TEST_ARGS)
 	$(PY_YOLO) -m pytest -m yolo $(YOLO_TEST_ARGS)
+	RFSG_HABITAT_LAB=1 RFSG_MAIN_PYTHON=$(abspath $(PY)) $(PY_HABITAT) -m pytest -m habitat_lab $(HABITAT_TEST_ARGS)
 
 bench: install
 	$(VENV)/bin/rfsg bench env
@@ -48,7 +67,7 @@ bench: install
 	$(VENV)/bin/rfsg bench train
 
 clean:
-	rm -rf $(VENV) $(VENV_YOLO) outputs .pytest_cache
+	rm -rf $(VENV) $(VENV_YOLO) $(VENV_HABITAT) outputs .pytest_cache
 
 # docs/results.md: the smoke-scale reference runs (configs/results/) and their evaluation.
 # `make results` trains the FiLM baseline, exports its goal stream as the node encoder, fine-tunes
