@@ -1,4 +1,4 @@
-"""``rfsg detector train`` and ``rfsg encoder export``. Heavy imports stay inside the handlers."""
+"""``rfsg detector train``, ``rfsg encoder export`` and ``rfsg encoder eval``. Heavy imports stay inside the handlers."""
 
 from __future__ import annotations
 
@@ -34,6 +34,22 @@ def register(sub) -> None:
     export.add_argument("--from-checkpoint", required=True, dest="checkpoint", help="a policy checkpoint (.pt)")
     export.add_argument("--out", required=True, help="where to write the node-encoder file")
     export.set_defaults(func=_encoder_export)
+    ev = enc_sub.add_parser(
+        "eval",
+        help="ROC-AUC of node-encoder cosine similarity: nearby views (< 1 m, < 45 deg) against other rooms",
+        description="Renders view pairs of the split's multi-room scenes (half positives: same room, less than "
+        "1 m apart, facing within 45 degrees; half negatives: different rooms) and reports, for each encoder "
+        "and for the seeded random encoder (model.node_encoder: null), the ROC-AUC of the cosine similarity "
+        "of its features and the mean cosine of each class (rfsg.detect.encoder_eval).",
+    )
+    ev.add_argument("encoders", nargs="*", help="node-encoder files (rfsg encoder export); none = the random one only")
+    ev.add_argument("--random-seed", type=int, default=0, help="seed of the random baseline encoder (model.node_encoder_seed)")
+    ev.add_argument("--split", default="test", help="scene split to render (default test)")
+    ev.add_argument("--pairs", type=int, default=2000, help="number of view pairs, half positives (default 2000)")
+    ev.add_argument("--resolution", type=int, default=128, help="image size in pixels (default 128)")
+    ev.add_argument("--seed", type=int, default=0, help="seed of the pose sampling")
+    ev.add_argument("--json", default=None, help="also write the report as JSON here")
+    ev.set_defaults(func=_encoder_eval)
 
 
 def register_bench(bench_sub) -> None:
@@ -63,4 +79,24 @@ def _encoder_export(args) -> int:
     policy, _ = load_policy(args.checkpoint, device="cpu")
     export_node_encoder(policy, args.out, source=str(Path(args.checkpoint).resolve()))
     print(f"wrote the node encoder of {args.checkpoint} to {args.out}; use it as model.node_encoder={args.out}")
+    return 0
+
+
+def _encoder_eval(args) -> int:
+    from pathlib import Path
+
+    from rfsg.detect.encoder_eval import evaluate, load_encoder
+
+    encoders = {f"random (seed {args.random_seed})": load_encoder(None, args.random_seed)}
+    for path in args.encoders:
+        encoders[path] = load_encoder(path)
+    report = evaluate(encoders, args.split, args.pairs, args.resolution, args.seed)
+    print(f"{report['pairs']} pairs ({report['positives']} positives), split {report['split']}, "
+          f"{report['resolution']} px, seed {report['seed']}")
+    print(f"{'encoder':<40} {'ROC-AUC':>8} {'cos +':>7} {'cos -':>7}")
+    for name, r in report["encoders"].items():
+        print(f"{name:<40} {r['auc']:>8.3f} {r['cos_positive_mean']:>7.3f} {r['cos_negative_mean']:>7.3f}")
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(report, indent=2))
     return 0
