@@ -58,9 +58,13 @@ class Navigator:
         """The recurrent state (GRU hidden state and scene-graph memory), batch of one."""
         return self._agent.state
 
-    def reset(self, goal_image) -> None:
-        """Start a new episode towards ``goal_image``; clears the recurrent and graph state."""
+    def reset(self, goal_image, goal_detections=None) -> None:
+        """Start a new episode towards ``goal_image``; clears the recurrent and graph state.
+
+        ``goal_detections``: optional (n, 6) rows for the goal image, in the format of ``act``'s
+        ``detections`` (the scene graph's goal node uses them); None means nothing was detected."""
         self._goal = self._image(goal_image, "goal_image")
+        self._goal_detections = self._detections(goal_detections)
         self._agent.reset(1)
         self._started = False
 
@@ -75,6 +79,7 @@ class Navigator:
             raise RuntimeError("call Navigator.reset(goal_image) before act()")
         obs = {"rgb": self._image(rgb, "rgb")[None], "imagegoal": self._goal[None]}
         obs["detections"], obs["num_detections"] = self._detections(detections)
+        obs["imagegoal_detections"], obs["imagegoal_num_detections"] = self._goal_detections
         action = self._agent.act(obs, np.array([not self._started]))
         self._started = True
         return int(action[0])

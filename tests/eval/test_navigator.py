@@ -124,3 +124,19 @@ def test_seeded_sampling_is_reproducible(random_checkpoint):
 
     assert run(1) == run(1)
     assert any(run(1) != run(s) for s in (2, 3, 4))
+
+
+def test_goal_detections_reach_the_goal_node(nav):
+    """``reset(goal, goal_detections)`` puts the goal's instance feature into graph slot 0; without them it is zeros."""
+    goal, rgb = frames(2, seed=5)
+    det = np.array([[0.1, 0.2, 0.3, 0.4, 0.5, 2], [0.5, 0.5, 0.9, 0.9, 0.8, 1]], np.float32)
+    nav.reset(goal, goal_detections=det)
+    nav.act(rgb)
+    with_det = nav.state["graph_nodes"][0, 0].clone()
+    nav.reset(goal)
+    nav.act(rgb)
+    without = nav.state["graph_nodes"][0, 0]
+    torch.testing.assert_close(with_det[:256], without[:256])  # the same F_Image
+    assert without[256:].abs().sum() == 0 and with_det[256:].abs().sum() > 0
+    with pytest.raises(ValueError, match=r"shape \(n, 6\)"):
+        nav.reset(goal, goal_detections=np.zeros((2, 5)))
