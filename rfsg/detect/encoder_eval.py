@@ -50,8 +50,11 @@ def _free_pose(space, room, rng, tries=200):
     return None
 
 
+Pose = tuple[float, float, float]
+
+
 def scene_pairs(scene, space, n_pos: int, n_neg: int, rng: np.random.Generator, max_offset: float = 1.0,
-                max_turn: float = math.radians(45)) -> list[tuple[tuple[float, float, float], tuple[float, float, float], int]]:
+                max_turn: float = math.radians(45)) -> list[tuple[Pose, Pose, int]]:
     """``[(pose_a, pose_b, label)]`` with poses ``(x, z, heading)``: ``n_pos`` positives, ``n_neg`` negatives."""
     rooms = scene.rooms
     out = []

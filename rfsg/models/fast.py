@@ -2,7 +2,8 @@
 
 Eq. 1 fuses ``Y_i = W1_i(g_i) * u_i + W2_i(g_i) . g_i``: both weight maps, the whole goal stream
 ``g_1..g_4``, the goal gate ``Conv(F_goal)`` of Eq. 16 and the goal's scene-graph node depend on the
-goal image (and its detections, for the node) alone, which is fixed for an episode. ``GoalEncoder`` computes them (the *goal cache*);
+goal image (and its detections, for the node) alone, which is fixed for an episode. ``GoalEncoder``
+computes them (the *goal cache*);
 ``StepCore`` runs what changes every step (the observation stream, the fusion products, the scene
 graph, the GRU and the heads) from that cache. The arithmetic is the reference path's, op for op,
 so fp32 outputs match ``RFSGPolicy.act`` to rounding.
