@@ -57,3 +57,16 @@ def test_eval_episodes_file_errors(tmp_path, capsys):
     assert main(["eval", "--agent", "oracle", "--episodes-file", str(official)]) == 2
     err = capsys.readouterr().err
     assert "is an official habitat episode file" in err and "env.backend=habitat" in err
+
+
+def test_on_the_habitat_backend_the_file_replaces_the_data_path():
+    from rfsg.config import load_config
+    from rfsg.eval.evaluate import run_config, settings_of
+
+    cfg = load_config(overrides=["env.backend=habitat", "eval.episodes_file=/data/gibson/v1/val/val.json.gz"])
+    rc = run_config(cfg)
+    assert rc.env.habitat.data_path == "/data/gibson/v1/val/val.json.gz"
+    assert cfg.env.habitat.data_path.endswith("{split}/{split}.json.gz")  # the config itself is left alone
+    assert settings_of(rc)["episodes_file"] == "/data/gibson/v1/val/val.json.gz"
+    plain = run_config(load_config(overrides=["env.backend=habitat"]))
+    assert plain.env.habitat.data_path == cfg.env.habitat.data_path and "episodes_file" not in settings_of(plain)
