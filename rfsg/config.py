@@ -24,7 +24,7 @@ from rfsg.detect.config import DetectorConfig
 from rfsg.envs.config import EnvConfig
 from rfsg.eval.config import EvalConfig
 from rfsg.models.config import ModelConfig
-from rfsg.rl.config import PPOConfig, TrainConfig
+from rfsg.rl.config import ILConfig, PPOConfig, TrainConfig
 
 
 class ConfigError(ValueError):
@@ -41,6 +41,7 @@ class Config:
     model: ModelConfig = field(default_factory=ModelConfig)
     detector: DetectorConfig = field(default_factory=DetectorConfig)
     ppo: PPOConfig = field(default_factory=PPOConfig)
+    il: ILConfig = field(default_factory=ILConfig)
     train: TrainConfig = field(default_factory=TrainConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
 

@@ -44,6 +44,11 @@ class EnvConfig:
     """K: the detections observation is a K x 6 array (x1, y1, x2, y2, confidence, class id)."""
     detections: bool = True
     """Read ground-truth detections each step; false leaves the detections observation all zeros."""
+    supervision: bool = False
+    """Add the privileged training signals to every reset/step info: ``expert_action`` (the
+    shortest-path expert's action for the returned observation) and ``goal_relative`` (see
+    ``rfsg.envs.supervision``). Set by the trainer for ``train.algo=il`` and the supervision head;
+    the policy never reads them."""
     det_min_pixels: int = 2
     """Objects covering fewer pixels of the observation than this are not detected."""
     det_box_jitter: float = 0.0

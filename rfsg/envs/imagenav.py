@@ -28,6 +28,7 @@ from rfsg.envs.config import EnvConfig
 from rfsg.envs.detections import apply_noise, boxes_from_ids, pack
 from rfsg.envs.episodes import Episode, episode_set_path, load_episodes, sample_episode, scene_indices
 from rfsg.envs.geodesic import FreeSpace
+from rfsg.envs.supervision import goal_relative
 from rfsg.envs.scenes import CLASSES, DOOR_HEIGHT, WALL_HEIGHT, Scene, get_scene, make_scene
 
 import_miniworld()
@@ -230,7 +231,7 @@ class ImageNavEnv(MiniWorldEnv):
         self._distance = self._field.lookup(*ep.start_xz)
         self._shortest = float(ep.info.get("geodesic_distance", self._distance))
         self._dtv = self._distance_to_view()
-        return self._observe(), {"distance_to_goal": self._distance}
+        return self._observe(), self._supervise({"distance_to_goal": self._distance})
 
     def step(self, action):
         cfg = self.cfg
@@ -272,7 +273,16 @@ class ImageNavEnv(MiniWorldEnv):
         info = {"distance_to_goal": distance}
         if terminated or truncated:
             info.update(self.episode_metrics(success))
-        return self._observe(), float(reward), terminated, truncated, info
+        return self._observe(), float(reward), terminated, truncated, self._supervise(info)
+
+    def _supervise(self, info: dict) -> dict:
+        """``info`` plus the privileged signals of rfsg.envs.supervision, with ``env.supervision``."""
+        if self.cfg.supervision:
+            info["expert_action"] = self.oracle_action()
+            info["goal_relative"] = goal_relative((self.agent.pos[0], self.agent.pos[2]), self.agent.dir,
+                                                  self.episode.goal_xz, self._goal_dir, self._distance,
+                                                  self.cfg.success_distance)
+        return info
 
     def episode_metrics(self, success: bool) -> dict:
         ep = self.episode
@@ -388,6 +398,24 @@ class ImageNavEnv(MiniWorldEnv):
         """Current geodesic distance to the goal (m)."""
         return self._distance
 
+    def _collides(self, points: np.ndarray) -> np.ndarray:
+        """MiniWorld's ``intersect(agent, p, agent.radius)`` for each of the (K, 3) points at once, as a
+        bool (K,): a wall segment closer than the radius, or an entity closer than the sum of radii."""
+        r = self.agent.radius
+        p = points * np.array([1.0, 0.0, 1.0])
+        a = self.wall_segs[:, 0, :]
+        ab = self.wall_segs[:, 1, :] - a
+        ap = p[:, None, :] - a[None]
+        t = np.clip(np.sum(ap * ab, axis=-1) / np.sum(ab * ab, axis=-1), 0, 1)
+        closest = a[None] + t[..., None] * ab[None]
+        hit = np.any(np.linalg.norm(closest - p[:, None, :], axis=-1) < r, axis=1)
+        others = [e for e in self.entities if e is not self.agent]
+        if others:
+            centres = np.array([[e.pos[0], 0.0, e.pos[2]] for e in others])
+            radii = np.array([e.radius for e in others])
+            hit |= np.any(np.linalg.norm(centres[None] - p[:, None, :], axis=-1) < r + radii[None], axis=1)
+        return hit
+
     def oracle_action(self, stop_distance: float | None = None) -> int:
         """Next action of a shortest-path follower on the distance field.
 
@@ -402,11 +430,14 @@ class ImageNavEnv(MiniWorldEnv):
         if here < stop_distance:
             return task.STOP
         n = int(round(360 / cfg.turn_angle))
+        ks = sorted(range(-(n // 2) + 1, n // 2 + 1), key=abs)  # 0, 1, -1, 2, ... prefers fewer turns on ties
+        headings = self.agent.dir + math.radians(cfg.turn_angle) * np.array(ks, np.float64)
+        steps = np.stack([np.cos(headings), np.zeros_like(headings), -np.sin(headings)], axis=1)
+        points = pos[None, :] + cfg.forward_step * steps
+        blocked = self._collides(points)
         best_k, best_d = 0, math.inf
-        for k in sorted(range(-(n // 2) + 1, n // 2 + 1), key=abs):  # 0, 1, -1, 2, ... prefers fewer turns on ties
-            heading = self.agent.dir + math.radians(cfg.turn_angle) * k
-            nxt = pos + cfg.forward_step * np.array([math.cos(heading), 0.0, -math.sin(heading)])
-            if self.intersect(self.agent, nxt, self.agent.radius):
+        for k, nxt, hit in zip(ks, points, blocked):
+            if hit:
                 continue
             d = self._field.lookup(float(nxt[0]), float(nxt[2]))
             d += 0.5 * self._visits.get(self._space.cell_of(float(nxt[0]), float(nxt[2])), 0)

@@ -77,6 +77,9 @@ class ModelConfig:
     """Width of the instance feature F_Instance (Eq. 11)."""
     instance_mlp_frozen: bool = False
     """Freeze the instance MLP at its seeded init, like the official random, never trained position_emb."""
+    supervision: bool = False
+    """Goal-relative supervision head (rfsg.models.supervision), a training-only auxiliary task
+    added to the paper; its loss weight is train.supervision_coef."""
     hidden_size: int = 128
     """GRU hidden size and visual fc output."""
     num_recurrent_layers: int = 2

@@ -73,27 +73,38 @@ class GoalFusionEncoder(nn.Module):
         return {} if self.scene_graph is None else self.scene_graph.initial_state(batch_size, device)
 
     def forward(self, obs: dict[str, torch.Tensor], graph_state: dict[str, torch.Tensor], masks: torch.Tensor,
-                with_aux: bool = False):
-        """-> (visual embedding (B, hidden), distillation loss or None, new graph state)."""
+                with_aux: bool = False, goal_index: torch.Tensor | None = None):
+        """-> (visual embedding (B, hidden), distillation loss or None, new graph state).
+
+        ``goal_index`` (B,): ``obs["imagegoal"]`` then holds M distinct goal images and row b of the
+        batch uses goal ``goal_index[b]``. The goal stream and the goal side of every fusion run on the
+        M goals only and are gathered to the B rows: the same numbers as the B-row computation
+        (GroupNorm is per sample), and its gradients add up in the gather.
+        """
         rgb = images_to_float(obs["rgb"], self.resolution, "rgb")
         goal = images_to_float(obs["imagegoal"], self.resolution, "imagegoal")
-        x = self.normalizer(torch.cat([rgb, goal], dim=1))
-        u, g = self.obs.stem(x[:, :3]), self.goal.stem(x[:, 3:])
+        spread = (lambda t: t) if goal_index is None else (lambda t: t.index_select(0, goal_index))
+        if self.training:  # the running statistics see every row, as the B-row computation does
+            self.normalizer.update(torch.cat([rgb, spread(goal)], dim=1))
+        u = self.obs.stem(self.normalizer.normalize(rgb, slice(0, 3)))
+        g = self.goal.stem(self.normalizer.normalize(goal, slice(3, 6)))
         pre_u, gs = [], []
         for obs_stage, goal_stage, fusion in zip(self.obs.stages, self.goal.stages, self.fusions):
             u, g = obs_stage(u), goal_stage(g)
             pre_u.append(u)
             gs.append(g)
-            u = fusion(u, g)
+            w1, t2 = fusion.goal_terms(g)
+            u = fusion.apply_terms(u, None if w1 is None else spread(w1), spread(t2))
         aux = None
         if with_aux and self.distill is not None:
-            aux = self.distill_coef * self.distill(pre_u, gs)
+            aux = self.distill_coef * self.distill(pre_u, [spread(x) for x in gs])
         new_graph = {}
         if self.scene_graph is not None:
-            h_graph, new_graph = self.scene_graph.step(obs, graph_state, masks)
-            f_env = self.goal_gate(g) * h_graph[:, :, None, None]  # Eq. 15
+            graph_obs = obs if goal_index is None else {**obs, "imagegoal": obs["imagegoal"].index_select(0, goal_index)}
+            h_graph, new_graph = self.scene_graph.step(graph_obs, graph_state, masks)
+            f_env = spread(self.goal_gate(g)) * h_graph[:, :, None, None]  # Eq. 15
             f_env = f_env.expand(-1, -1, *u.shape[2:])
             if self.goal_residual is not None:
-                f_env = f_env + self.goal_residual(g)
+                f_env = f_env + spread(self.goal_residual(g))
             u = torch.cat([u, f_env], dim=1)
         return self.visual_fc(self.compression(u)), aux, new_graph

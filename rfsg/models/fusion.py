@@ -143,9 +143,16 @@ class GoalFusion(nn.Module):
         self.focus, self.weight1, self.term2 = focus, weight1, term2
 
     def forward(self, u: torch.Tensor, g: torch.Tensor) -> torch.Tensor:
-        z = g if self.focus is None else self.focus(g)
-        first = u if self.weight1 is None else self.weight1(z) * u
-        return first + (g if self.term2 is None else self.term2(g))
+        return self.apply_terms(u, *self.goal_terms(g))
+
+    def goal_terms(self, g: torch.Tensor) -> tuple[torch.Tensor | None, torch.Tensor]:
+        """The goal side of Eq. 1, ``(W1, W2 . X_goal)``: fixed for an episode, so it can be computed once."""
+        w1 = None if self.weight1 is None else self.weight1(g if self.focus is None else self.focus(g))
+        return w1, (g if self.term2 is None else self.term2(g))
+
+    @staticmethod
+    def apply_terms(u: torch.Tensor, w1: torch.Tensor | None, t2: torch.Tensor) -> torch.Tensor:
+        return (u if w1 is None else w1 * u) + t2
 
 
 def _conv1x1(c: int) -> nn.Conv2d:

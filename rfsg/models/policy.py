@@ -22,6 +22,7 @@ from rfsg.models.config import ModelConfig
 from rfsg.models.core import MaskedGRU
 from rfsg.models.encoder import GoalFusionEncoder
 from rfsg.models.scene_graph import NodeEncoder
+from rfsg.models.supervision import GoalRelativeHead
 
 
 def _flat(x: torch.Tensor) -> torch.Tensor:
@@ -37,6 +38,7 @@ class RFSGPolicy(nn.Module):
         self.core = MaskedGRU(cfg.hidden_size + cfg.prev_action_dim, cfg.hidden_size, cfg.num_recurrent_layers)
         self.actor = nn.Linear(cfg.hidden_size, num_actions)
         self.critic = nn.Linear(cfg.hidden_size, 1)
+        self.supervision = GoalRelativeHead(cfg.hidden_size, cfg.hidden_size) if cfg.supervision else None
         for head, gain in ((self.actor, 0.01), (self.critic, 1.0)):
             nn.init.orthogonal_(head.weight, gain=gain)
             nn.init.zeros_(head.bias)
@@ -44,17 +46,17 @@ class RFSGPolicy(nn.Module):
     def initial_state(self, batch_size: int, device) -> dict[str, torch.Tensor]:
         return {"rnn": self.core.initial_state(batch_size, device), **self.encoder.initial_state(batch_size, device)}
 
-    def _core_input(self, obs, state, prev_actions, masks, with_aux):
+    def _core_input(self, obs, state, prev_actions, masks, with_aux, goal_index=None):
         graph_state = {k: v for k, v in state.items() if k != "rnn"}
-        visual, aux, new_graph = self.encoder(obs, graph_state, masks, with_aux)
-        return torch.cat([visual, self.embed_prev_actions(prev_actions, masks)], dim=-1), aux, new_graph
+        visual, aux, new_graph = self.encoder(obs, graph_state, masks, with_aux, goal_index)
+        return torch.cat([visual, self.embed_prev_actions(prev_actions, masks)], dim=-1), aux, new_graph, visual
 
     def embed_prev_actions(self, prev_actions: torch.Tensor, masks: torch.Tensor) -> torch.Tensor:
         """a_{t-1} embedded; index 0 ("episode start") where ``masks == 0``."""
         return self.prev_action_embedding((prev_actions.view(-1) + 1) * masks.view(-1).long())
 
     def _step(self, obs, state, prev_actions, masks):
-        x, _, new_graph = self._core_input(obs, state, prev_actions, masks, with_aux=False)
+        x, _, new_graph, _ = self._core_input(obs, state, prev_actions, masks, with_aux=False)
         out, rnn = self.core.step(x, state["rnn"], masks)
         return out, {"rnn": rnn, **new_graph}
 
@@ -69,18 +71,50 @@ class RFSGPolicy(nn.Module):
         out, _ = self._step(obs, state, prev_actions, masks)
         return self.critic(out)
 
-    def evaluate_actions(self, obs, states, prev_actions, masks, actions):
-        """Time-major (T, N, ...) inputs -> (value, log_prob, entropy) each (T, N, 1), and ``aux_losses``
-        (``{"distill": weighted loss}`` with self-distillation, else empty)."""
+    def evaluate_sequence(self, obs, states, prev_actions, masks) -> dict:
+        """Time-major (T, N, ...) rollout inputs -> ``logits`` (T, N, A), ``value`` (T, N, 1),
+        ``aux_losses`` (``{"distill": weighted loss}`` with self-distillation) and, with the
+        supervision head, ``supervision`` (T, N, 6) predictions. Each episode's goal is encoded once."""
         T, N = masks.shape[:2]
         flat_obs = {k: _flat(v) for k, v in obs.items()}
+        goals = episode_goals(obs["imagegoal"], masks)
+        if goals is not None:
+            flat_obs["imagegoal"], goal_index = goals
+        else:
+            goal_index = None
         flat_state = {k: _flat(v) for k, v in states.items() if k != "rnn"}
-        x, aux, _ = self._core_input(flat_obs, flat_state, _flat(prev_actions), _flat(masks), with_aux=True)
+        x, aux, _, visual = self._core_input(flat_obs, flat_state, _flat(prev_actions), _flat(masks), True, goal_index)
         out, _ = self.core.sequence(x.view(T, N, -1), states["rnn"][0], masks)
-        dist = Categorical(logits=self.actor(out))
-        a = actions.view(T, N)
-        aux_losses = {} if aux is None else {"distill": aux}
-        return self.critic(out), dist.log_prob(a).unsqueeze(-1), dist.entropy().unsqueeze(-1), aux_losses
+        result = {"logits": self.actor(out), "value": self.critic(out),
+                  "aux_losses": {} if aux is None else {"distill": aux}}
+        if self.supervision is not None:
+            result["supervision"] = self.supervision(visual.view(T, N, -1), out)
+        return result
+
+    def evaluate_actions(self, obs, states, prev_actions, masks, actions):
+        """Time-major (T, N, ...) inputs -> (value, log_prob, entropy) each (T, N, 1), and ``aux_losses``."""
+        r = self.evaluate_sequence(obs, states, prev_actions, masks)
+        dist = Categorical(logits=r["logits"])
+        a = actions.view(*actions.shape[:2])
+        return r["value"], dist.log_prob(a).unsqueeze(-1), dist.entropy().unsqueeze(-1), r["aux_losses"]
+
+
+def episode_goals(imagegoal: torch.Tensor, masks: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor] | None:
+    """The distinct goals of a (T, N) rollout: ``(goal images (M, H, W, 3), index (T * N,))`` with
+    ``imagegoal`` flattened time-major equal to ``goals[index]``, one goal per episode segment (a new
+    one at t = 0 and wherever ``masks == 0``). None if some step's goal differs from its episode's
+    first one (then the caller encodes every step)."""
+    T, N = masks.shape[:2]
+    starts = masks.view(T, N) < 0.5
+    starts[0] = True
+    per_env = starts.long().cumsum(0) - 1  # (T, N): segment number within each env
+    offsets = torch.cumsum(starts.sum(0), 0) - starts.sum(0)  # first segment id of each env
+    index = (per_env + offsets).reshape(-1)
+    t, n = starts.t().nonzero(as_tuple=True)[1], starts.t().nonzero(as_tuple=True)[0]
+    goals = imagegoal[t, n]
+    if not torch.equal(goals.index_select(0, index), imagegoal.reshape(T * N, *imagegoal.shape[2:])):
+        return None
+    return goals, index
 
 
 def trainable_parameters(module: nn.Module) -> int:

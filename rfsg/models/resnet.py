@@ -104,7 +104,8 @@ class RunningMeanAndVar(nn.Module):
     @torch.no_grad()
     def _update(self, x: torch.Tensor) -> None:
         c = x.shape[1]
-        flat = x.transpose(0, 1).reshape(c, -1).float()
+        # contiguous: a reduction's rounding depends on the memory layout, and callers pass both layouts
+        flat = x.transpose(0, 1).reshape(c, -1).float().contiguous()
         new_mean = flat.mean(1)
         new_count = torch.full_like(self._count, x.shape[0])
         distributed = dist.is_available() and dist.is_initialized()
@@ -125,8 +126,16 @@ class RunningMeanAndVar(nn.Module):
         self._mean.copy_((self._count * self._mean + new_count * new_mean) / total)
         self._count.copy_(total)
 
+    def update(self, x: torch.Tensor) -> None:
+        """Merge the batch statistics of ``x`` into the running ones (what train-mode forward does first)."""
+        self._update(x)
+
+    def normalize(self, x: torch.Tensor, channels: slice = slice(None)) -> torch.Tensor:
+        """Apply the stored statistics of ``channels`` to ``x`` (no update)."""
+        mean, var = self._mean[:, channels], self._var[:, channels]
+        return (x - mean) * torch.rsqrt(var.clamp_min(1e-2))
+
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         if self.training:
             self._update(x)
-        inv_std = torch.rsqrt(self._var.clamp_min(1e-2))
-        return (x - self._mean) * inv_std
+        return self.normalize(x)

@@ -44,6 +44,10 @@ class PPOConfig:
     """Decay the clip range linearly to 0 over the run."""
     bootstrap_truncation: bool = True
     """Bootstrap the value of the final observation at the step limit (habitat treats it as terminal: false)."""
+    critic_warmup_updates: int = 0
+    """PIRLNav fine-tuning: train only the critic (actor and encoder frozen) for this many updates."""
+    lr_warmup_updates: int = 0
+    """PIRLNav fine-tuning: after the critic warm-up, ramp the learning rate linearly from 0 over this many updates."""
 
     def validate(self) -> None:
         from rfsg.config import ConfigError
@@ -53,10 +57,50 @@ class PPOConfig:
                 raise ConfigError(f"'ppo.{name}' must be positive, got {getattr(self, name)}")
         if not 0 <= self.gamma <= 1 or not 0 <= self.gae_lambda <= 1:
             raise ConfigError("'ppo.gamma' and 'ppo.gae_lambda' must lie in [0, 1]")
+        if self.critic_warmup_updates < 0 or self.lr_warmup_updates < 0:
+            raise ConfigError("'ppo.critic_warmup_updates' and 'ppo.lr_warmup_updates' must be >= 0")
+
+
+@dataclass
+class ILConfig:
+    beta_start: float = 1.0
+    """Probability of executing the expert's action at frame 0."""
+    beta_end: float = 0.0
+    """... and from ``beta_frames`` on (linear in between)."""
+    beta_frames: int = 200_000
+    """Frames over which beta goes from beta_start to beta_end."""
+    inflection_weight: float = 3.0
+    """Loss weight of the steps where the expert's action changes (1 = off). Wijmans et al. use
+    about 1 / (fraction of inflection steps); with 30-degree turns that fraction is about 0.3."""
+    label_smoothing: float = 0.0
+    """Cross-entropy label smoothing."""
+    value_loss_coef: float = 0.5
+    """Weight of the critic's regression on the GAE returns (0 leaves the critic untrained)."""
+
+    def validate(self) -> None:
+        from rfsg.config import ConfigError
+
+        for name in ("beta_start", "beta_end"):
+            value = getattr(self, name)
+            if not 0.0 <= value <= 1.0:
+                raise ConfigError(f"'il.{name}' is a probability and must lie in [0, 1], got {value}")
+        if self.beta_frames < 0:
+            raise ConfigError(f"'il.beta_frames' must be >= 0, got {self.beta_frames}")
+        if self.inflection_weight <= 0:
+            raise ConfigError(f"'il.inflection_weight' must be positive (1 turns it off), got {self.inflection_weight}")
+        if not 0.0 <= self.label_smoothing < 1.0:
+            raise ConfigError(f"'il.label_smoothing' must lie in [0, 1), got {self.label_smoothing}")
 
 
 @dataclass
 class TrainConfig:
+    algo: str = "ppo"
+    """ppo: reinforcement learning (the paper); il: DAgger imitation of the env's shortest-path
+    expert (rfsg.rl.il, settings in the il section). Both share storage, checkpoints, resume, DD-PPO
+    and the optimisation settings of the ppo section (lr, eps, max_grad_norm, num_steps,
+    ppo_epochs, num_mini_batch, gamma, gae_lambda)."""
+    supervision_coef: float = 1.0
+    """Weight of the goal-relative supervision losses when model.supervision is on (either algo)."""
     num_envs: int = 10
     """Environments per process (per DD-PPO worker)."""
     total_frames: int = 1_000_000
@@ -77,7 +121,11 @@ class TrainConfig:
     bf16: bool = False
     """bf16 autocast for the PPO update (and rollouts) — 1.4-1.8x on CPUs with AMX, see docs/training.md."""
     num_threads: int = 0
-    """torch intra-op threads per process (0: leave torch's default)."""
+    """torch intra-op threads of the learner's update (0: leave torch's default)."""
+    rollout_threads: int = 1
+    """torch intra-op threads while collecting a rollout, when the env workers share the cores with
+    the batched ``act`` (0: as num_threads). OpenMP threads spin-wait: on a 2-core machine a batch-1
+    act measured 13 ms with 1 thread and ~700 ms with 2 while another process was busy."""
     sync_frac: float = 1.0
     """DD-PPO straggler preemption: a worker ends its rollout early once this fraction of workers have
     finished theirs (after at least 25% of the steps). 1.0 turns it off; the official value is 0.6."""
@@ -98,5 +146,9 @@ class TrainConfig:
             raise ConfigError("'train.checkpoint_interval', 'keep_checkpoints' and 'log_interval' must be positive")
         if not 0 < self.sync_frac <= 1:
             raise ConfigError(f"'train.sync_frac' must lie in (0, 1], got {self.sync_frac}")
+        if self.algo not in ("ppo", "il"):
+            raise ConfigError(f"'train.algo' must be ppo or il, got {self.algo!r}")
+        if self.num_threads < 0 or self.rollout_threads < 0:
+            raise ConfigError("'train.num_threads' and 'train.rollout_threads' must be >= 0")
         if self.dist_backend not in ("auto", "gloo", "nccl"):
             raise ConfigError(f"'train.dist_backend' must be auto, gloo or nccl, got {self.dist_backend!r}")

@@ -26,20 +26,33 @@ from contextlib import nullcontext
 import torch
 import torch.distributed as dist
 from torch import nn
+from torch.distributions import Categorical
 
 from rfsg.rl.config import PPOConfig
 from rfsg.rl.rollout import RolloutStorage
 
 
-class EvaluateActions(nn.Module):
-    """``forward`` = ``policy.evaluate_actions``, so that DistributedDataParallel can wrap it."""
+class EvaluateSequence(nn.Module):
+    """``forward`` = ``policy.evaluate_sequence``, so that DistributedDataParallel can wrap it."""
 
     def __init__(self, policy: nn.Module):
         super().__init__()
         self.policy = policy
 
-    def forward(self, obs, states, prev_actions, masks, actions):
-        return self.policy.evaluate_actions(obs, states, prev_actions, masks, actions)
+    def forward(self, obs, states, prev_actions, masks):
+        return self.policy.evaluate_sequence(obs, states, prev_actions, masks)
+
+
+def supervision_terms(out: dict, batch: dict, coef: float) -> dict[str, torch.Tensor]:
+    """The goal-relative supervision losses (rfsg.models.supervision), weighted, when both the head's
+    predictions and the stored targets are there; else nothing."""
+    if "supervision" not in out or "goal_relative" not in batch.get("labels", {}):
+        return {}
+    from rfsg.models.supervision import supervision_loss
+
+    valid = torch.ones_like(batch["masks"])
+    return {f"supervision_{k}": coef * v for k, v in
+            supervision_loss(out["supervision"], batch["labels"]["goal_relative"], valid).items()}
 
 
 def ppo_loss(out, batch, clip: float, cfg: PPOConfig) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
@@ -78,18 +91,25 @@ def _all_agree(ok: bool, device) -> bool:
     return flag.item() == 0.0
 
 
-class PPO:
-    def __init__(self, policy: nn.Module, cfg: PPOConfig, evaluate: nn.Module | None = None, bf16: bool = False):
-        """``evaluate``: the module whose forward is ``evaluate_actions`` (a DDP wrapper under DD-PPO)."""
+class Learner:
+    """The update loop shared by PPO and imitation (``rfsg.rl.il``): ``epochs`` x ``num_mini_batch``
+    gradient steps over the rollout, a global grad-norm clip, the NaN/Inf guard. Subclasses define
+    ``loss(out, batch) -> (total, parts)``; ``out`` is ``policy.evaluate_sequence``'s dict."""
+
+    def __init__(self, policy: nn.Module, cfg: PPOConfig, evaluate: nn.Module | None = None, bf16: bool = False,
+                 supervision_coef: float = 0.0):
+        """``evaluate``: the module whose forward is ``evaluate_sequence`` (a DDP wrapper under DD-PPO)."""
         self.policy, self.cfg = policy, cfg
-        self.evaluate = evaluate if evaluate is not None else EvaluateActions(policy)
+        self.evaluate = evaluate if evaluate is not None else EvaluateSequence(policy)
         self.params = [p for p in policy.parameters() if p.requires_grad]
         self.optimizer = torch.optim.Adam(self.params, lr=cfg.lr, eps=cfg.eps)
         self.clip = cfg.clip
         self.bf16 = bf16
+        self.supervision_coef = supervision_coef
+        self.frozen: list[nn.Parameter] = []  # parameters whose gradients this update drops
 
-    def set_progress(self, fraction_done: float) -> None:
-        """Linear lr / clip decay to 0 over the run, when enabled."""
+    def set_progress(self, fraction_done: float, update: int = 0) -> None:
+        """Linear lr / clip decay to 0 over the run, when enabled; PPO's warm-ups by ``update``."""
         left = max(0.0, 1.0 - fraction_done)
         lr = self.cfg.lr * (left if self.cfg.linear_lr_decay else 1.0)
         for group in self.optimizer.param_groups:
@@ -102,6 +122,9 @@ class PPO:
 
     def _autocast(self, device):
         return torch.autocast(device.type, dtype=torch.bfloat16) if self.bf16 else nullcontext()
+
+    def loss(self, out: dict, batch: dict) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+        raise NotImplementedError
 
     def update(self, storage: RolloutStorage) -> dict[str, float]:
         """Run ``ppo_epochs`` x ``num_mini_batch`` gradient steps; return averaged statistics.
@@ -116,13 +139,17 @@ class PPO:
         for _ in range(cfg.ppo_epochs):
             for batch in storage.minibatches(cfg.num_mini_batch):
                 with self._autocast(device):
-                    out = self.evaluate(batch["obs"], batch["states"], batch["prev_actions"], batch["masks"],
-                                        batch["actions"])
-                loss, parts = ppo_loss(out, batch, self.clip, cfg)
+                    out = self.evaluate(batch["obs"], batch["states"], batch["prev_actions"], batch["masks"])
+                loss, parts = self.loss(out, batch)
+                for name, term in supervision_terms(out, batch, self.supervision_coef).items():
+                    loss = loss + term
+                    parts[f"aux/{name}"] = term
                 if not _all_agree(bool(torch.isfinite(loss)), device):
                     return self._abort(backup, f"loss is {loss.item()}")
                 self.optimizer.zero_grad(set_to_none=True)
                 loss.backward()
+                for p in self.frozen:
+                    p.grad = None
                 grad_norm = nn.utils.clip_grad_norm_(self.params, cfg.max_grad_norm)
                 if not _all_agree(bool(torch.isfinite(grad_norm)), device):
                     return self._abort(backup, f"gradient norm is {grad_norm.item()}")
@@ -142,6 +169,32 @@ class PPO:
         self.optimizer.load_state_dict(backup[1])
         self.optimizer.zero_grad(set_to_none=True)
         self.policy.eval()
-        warnings.warn(f"PPO update skipped: {why} (non-finite); the last good weights are kept", RuntimeWarning,
+        warnings.warn(f"{type(self).__name__} update skipped: {why} (non-finite); the last good weights are kept", RuntimeWarning,
                       stacklevel=3)
         return {"skipped": 1.0}
+
+
+class PPO(Learner):
+    """PPO with PIRLNav's fine-tuning warm-ups (Ramrakhya et al. 2023), both off by default: for the
+    first ``ppo.critic_warmup_updates`` updates only the critic learns (the loss is the value loss
+    and every other parameter's gradient is dropped); then the learning rate ramps linearly from 0
+    over ``ppo.lr_warmup_updates`` updates."""
+
+    def set_progress(self, fraction_done: float, update: int = 0) -> None:
+        super().set_progress(fraction_done, update)
+        cfg = self.cfg
+        warm = update - cfg.critic_warmup_updates
+        if cfg.lr_warmup_updates and 0 <= warm < cfg.lr_warmup_updates:
+            for group in self.optimizer.param_groups:
+                group["lr"] *= (warm + 1) / (cfg.lr_warmup_updates + 1)
+        critic = {id(p) for p in self.policy.critic.parameters()}
+        self.frozen = [p for p in self.params if id(p) not in critic] if update < cfg.critic_warmup_updates else []
+
+    def loss(self, out, batch):
+        dist = Categorical(logits=out["logits"].float())
+        a = batch["actions"].view(*batch["actions"].shape[:2])
+        evaluated = (out["value"], dist.log_prob(a).unsqueeze(-1), dist.entropy().unsqueeze(-1), out["aux_losses"])
+        total, parts = ppo_loss(evaluated, batch, self.clip, self.cfg)
+        if self.frozen:  # critic warm-up: the actor's terms would move nothing but the frozen weights
+            total = self.cfg.value_loss_coef * parts["value_loss"]
+        return total, parts

@@ -37,12 +37,15 @@ class RolloutStorage:
         obs_template: dict[str, torch.Tensor],
         state_template: dict[str, torch.Tensor],
         device,
+        label_template: dict[str, torch.Tensor] | None = None,
     ):
         """``obs_template`` / ``state_template``: a batch (first dim = envs) of observations and of
-        ``policy.initial_state``; only their shapes and dtypes are used."""
+        ``policy.initial_state``; only their shapes and dtypes are used. ``label_template``: the
+        privileged per-observation training signals (rfsg.envs.supervision), stored like ``obs``."""
         T, N = num_steps, num_envs
         self.num_steps, self.num_envs, self.device = T, N, torch.device(device)
         self.obs = _alloc(obs_template, T + 1, N, device)
+        self.labels = _alloc(label_template or {}, T + 1, N, device)
         self.states = _alloc(state_template, T + 1, N, device)
         self.prev_actions = torch.zeros(T + 1, N, 1, dtype=torch.long, device=device)
         self.masks = torch.zeros(T + 1, N, 1, device=device)
@@ -59,16 +62,19 @@ class RolloutStorage:
     @property
     def bytes_per_step(self) -> int:
         """Storage bytes per environment step (all buffers, divided by T * N)."""
-        tensors = [*self.obs.values(), *self.states.values(), self.prev_actions, self.masks, self.actions,
+        tensors = [*self.obs.values(), *self.labels.values(), *self.states.values(), self.prev_actions, self.masks, self.actions,
                    self.log_probs, self.values, self.rewards, self.ended, self.bootstrap_values,
                    self.advantages, self.returns]
         total = sum(t.numel() * t.element_size() for t in tensors)
         return total // (self.num_steps * self.num_envs)
 
-    def start(self, obs: dict[str, torch.Tensor], state: dict[str, torch.Tensor]) -> None:
+    def start(self, obs: dict[str, torch.Tensor], state: dict[str, torch.Tensor],
+              labels: dict[str, torch.Tensor] | None = None) -> None:
         """Begin from fresh episodes (at the start of training and after each environment reset)."""
         for k, v in obs.items():
             self.obs[k][0].copy_(v)
+        for k, v in (labels or {}).items():
+            self.labels[k][0].copy_(v)
         for k, v in state.items():
             self.states[k][0].copy_(v)
         self.prev_actions[0].zero_()
@@ -81,11 +87,14 @@ class RolloutStorage:
         return ({k: v[t] for k, v in self.obs.items()}, {k: v[t] for k, v in self.states.items()},
                 self.prev_actions[t], self.masks[t])
 
-    def insert(self, next_obs, next_state, actions, log_probs, values, rewards, ended, bootstrap_values) -> None:
+    def insert(self, next_obs, next_state, actions, log_probs, values, rewards, ended, bootstrap_values,
+               next_labels: dict[str, torch.Tensor] | None = None) -> None:
         """Record step t (its action, log-prob, value, reward, end flag) and the input of step t + 1."""
         t = self.step
         for k, v in next_obs.items():
             self.obs[k][t + 1].copy_(v)
+        for k, v in (next_labels or {}).items():
+            self.labels[k][t + 1].copy_(v)
         for k, v in next_state.items():
             self.states[k][t + 1].copy_(v)
         self.actions[t].copy_(actions)
@@ -120,6 +129,7 @@ class RolloutStorage:
             envs = envs.to(self.device)
             yield {
                 "obs": {k: v[:n, envs] for k, v in self.obs.items()},
+                "labels": {k: v[:n, envs] for k, v in self.labels.items()},
                 "states": {k: v[:n, envs] for k, v in self.states.items()},
                 "prev_actions": self.prev_actions[:n, envs],
                 "masks": self.masks[:n, envs],
@@ -133,6 +143,6 @@ class RolloutStorage:
     def after_update(self) -> None:
         """Carry the input of the step after this rollout into slot 0 for the next one."""
         n = self.step
-        for buf in (*self.obs.values(), *self.states.values(), self.prev_actions, self.masks):
+        for buf in (*self.obs.values(), *self.labels.values(), *self.states.values(), self.prev_actions, self.masks):
             buf[0].copy_(buf[n])
         self.step = 0

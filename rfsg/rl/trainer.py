@@ -1,4 +1,4 @@
-"""The training loop: collect a rollout, compute GAE, run the PPO update, log, checkpoint. Repeat.
+"""The training loop: collect a rollout, compute GAE, run the update (PPO or DAgger), log, checkpoint. Repeat.
 
 One process = one DD-PPO worker with ``train.num_envs`` environments (``rfsg.rl.distributed``).
 
@@ -12,6 +12,7 @@ not counted.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import random
 import time
@@ -23,11 +24,13 @@ import torch
 from torch import nn
 
 from rfsg.config import Config, ConfigError, config_to_dict, resolve_device, save_config
+from rfsg.models.fast import FastPolicy
 from rfsg.rl import checkpoint as ckpt_io
 from rfsg.rl.distributed import (DistInfo, StragglerCounter, all_gather_objects, barrier, init_distributed,
                                  shutdown, worker_device, wrap_ddp)
 from rfsg.rl.logger import EpisodeWindow, RunLogger
-from rfsg.rl.ppo import PPO, EvaluateActions
+from rfsg.rl.il import DAgger, beta
+from rfsg.rl.ppo import PPO, EvaluateSequence
 from rfsg.rl.rollout import RolloutStorage, obs_to_torch
 
 EPISODE_METRICS = ("success", "spl", "soft_spl", "distance_to_goal", "steps", "collisions")
@@ -57,9 +60,15 @@ def _flat(d: dict, prefix: str = "") -> dict:
 
 
 def check_resume_config(saved: dict, cfg: Config) -> None:
+    """Raise unless ``cfg`` is the saved run's config, up to RESUMABLE_CHANGES and the keys that a
+    newer version of rfsg added since the checkpoint was written, left at their defaults (listed)."""
     a, b = _flat(saved), _flat(config_to_dict(cfg))
+    defaults = _flat(config_to_dict(Config()))
+    added = [k for k in sorted(set(b) - set(a)) if b[k] == defaults.get(k, object())]
+    if added:
+        print("resume: config keys added since the checkpoint was written, at their defaults: " + ", ".join(added))
     diff = [f"{k}: checkpoint {a.get(k)!r}, now {b.get(k)!r}" for k in sorted(set(a) | set(b))
-            if a.get(k) != b.get(k) and k not in RESUMABLE_CHANGES]
+            if a.get(k) != b.get(k) and k not in RESUMABLE_CHANGES and k not in added]
     if diff:
         raise ConfigError("--resume with a config that differs from the run's:\n  " + "\n  ".join(diff)
                           + "\nResume with the same config, or start a new run_dir (use --init-from to fine-tune).")
@@ -83,8 +92,8 @@ class Trainer:
         if cfg.ppo.num_mini_batch > tc.num_envs:
             raise ConfigError(f"ppo.num_mini_batch ({cfg.ppo.num_mini_batch}) must not exceed train.num_envs "
                               f"({tc.num_envs}): minibatches are split by environment")
-        if tc.num_threads:
-            torch.set_num_threads(tc.num_threads)
+        self.update_threads = tc.num_threads or torch.get_num_threads()
+        self.rollout_threads = tc.rollout_threads or self.update_threads
         device = resolve_device(cfg.device)
         self.info = init_distributed(tc.dist_backend, device)
         self.device = worker_device(device, self.info)
@@ -98,13 +107,22 @@ class Trainer:
         from rfsg.envs import make_vector_env
         from rfsg.models import build_policy
 
-        self.envs = make_vector_env(cfg.env, tc.num_envs, env_seeds(cfg, self.info, 0)[0], detector_cfg=cfg.detector)
+        # The privileged signals (rfsg.envs.supervision) go to the learner only, never to the policy's input.
+        self.supervised = tc.algo == "il" or cfg.model.supervision
+        env_cfg = dataclasses.replace(cfg.env, supervision=True) if self.supervised else cfg.env
+        self.envs = make_vector_env(env_cfg, tc.num_envs, env_seeds(cfg, self.info, 0)[0], detector_cfg=cfg.detector)
         self.policy = build_policy(cfg).to(self.device)
         saved = self._load(resume)
-        evaluate = EvaluateActions(self.policy)
+        # Rollouts act through the inference fast path (goal side once per episode, rfsg.models.fast);
+        # the learner recomputes the same numbers with gradients (RFSGPolicy.evaluate_sequence).
+        self.actor = FastPolicy(self.policy)
+        self.state_keys = tuple(self.policy.initial_state(1, self.device))
+        evaluate = EvaluateSequence(self.policy)
         if self.info.distributed:
             evaluate = wrap_ddp(evaluate, self.device)
-        self.ppo = PPO(self.policy, cfg.ppo, evaluate=evaluate, bf16=tc.bf16)
+        learner = dict(evaluate=evaluate, bf16=tc.bf16, supervision_coef=tc.supervision_coef)
+        self.ppo = (DAgger(self.policy, cfg.ppo, cfg.il, **learner) if tc.algo == "il"
+                    else PPO(self.policy, cfg.ppo, **learner))
         if saved is not None:
             self.ppo.optimizer.load_state_dict(saved["optimizer"])
             ckpt_io.restore_rng(saved["rng"][self.info.rank])
@@ -148,12 +166,15 @@ class Trainer:
 
     def _start_episodes(self) -> None:
         """Reset every environment with this epoch's seeds and start a fresh rollout from it."""
-        obs, _ = self.envs.reset(seed=env_seeds(self.cfg, self.info, self.counters["env_epoch"]))
+        obs, infos = self.envs.reset(seed=env_seeds(self.cfg, self.info, self.counters["env_epoch"]))
         obs = obs_to_torch(obs, self.device)
-        state = self.policy.initial_state(self.cfg.train.num_envs, self.device)
+        labels = self._labels(infos)
+        self.act_state = self.actor.initial_state(self.cfg.train.num_envs, self.device)
+        state = {k: self.act_state[k] for k in self.state_keys}
         if not hasattr(self, "storage"):
-            self.storage = RolloutStorage(self.cfg.ppo.num_steps, self.cfg.train.num_envs, obs, state, self.device)
-        self.storage.start(obs, state)
+            self.storage = RolloutStorage(self.cfg.ppo.num_steps, self.cfg.train.num_envs, obs, state, self.device,
+                                          label_template=labels)
+        self.storage.start(obs, state, labels)
         self.episode_return = np.zeros(self.cfg.train.num_envs)
 
     def save(self) -> Path | None:
@@ -170,17 +191,45 @@ class Trainer:
     def _autocast(self):
         return torch.autocast(self.device.type, dtype=torch.bfloat16) if self.cfg.train.bf16 else nullcontext()
 
+    def _labels(self, infos) -> dict[str, torch.Tensor]:
+        """The privileged signals of the returned observations as tensors (empty when not supervised)."""
+        if not self.supervised:
+            return {}
+        missing = [k for k in ("expert_action", "goal_relative") if k not in infos]
+        if missing:
+            raise ConfigError(f"the env backend {self.cfg.env.backend!r} gives no {missing} in its infos: "
+                              f"train.algo=il and model.supervision need an env with a shortest-path expert "
+                              f"(rfsg.envs.supervision); use env.backend=miniworld or habitat, or train.algo=ppo "
+                              f"with model.supervision=false")
+        expert = np.asarray(infos["expert_action"], np.int64).reshape(-1, 1)
+        target = np.stack(infos["goal_relative"]).astype(np.float32)
+        return {"expert_action": torch.as_tensor(expert, device=self.device),
+                "goal_relative": torch.as_tensor(target, device=self.device)}
+
+    def _executed(self, action: torch.Tensor) -> torch.Tensor:
+        """DAgger's executed action: the expert's with probability beta, else the policy's sample."""
+        if self.cfg.train.algo != "il":
+            return action
+        b = beta(self.cfg.il, self.counters["frames"])
+        take = torch.as_tensor(np.random.random(action.shape[0]) < b, device=action.device).unsqueeze(-1)
+        return torch.where(take, self.storage.labels["expert_action"][self.storage.step], action)
+
     @torch.no_grad()
     def collect_rollout(self) -> list[dict]:
         """Step all envs ``ppo.num_steps`` times (fewer if preempted); return the finished episodes."""
         st, episodes = self.storage, []
         self.policy.eval()
+        self.act_time = 0.0
         for step in range(self.cfg.ppo.num_steps):
             if self.straggler.should_stop(step, self.cfg.ppo.num_steps):
                 break
-            obs, state, prev_actions, masks = st.current()
+            obs, _, prev_actions, masks = st.current()
+            t0 = time.perf_counter()
             with self._autocast():
-                value, action, log_prob, new_state = self.policy.act(obs, state, prev_actions, masks)
+                value, action, log_prob, self.act_state = self.actor.act(obs, self.act_state, prev_actions, masks)
+            new_state = {k: self.act_state[k] for k in self.state_keys}
+            action = self._executed(action)
+            self.act_time += time.perf_counter() - t0
             next_obs, reward, terminated, truncated, infos = self.envs.step(action.squeeze(-1).cpu().numpy())
             boot = self._bootstrap_values(infos, terminated, truncated, new_state, action)
             ended = np.logical_or(terminated, truncated)
@@ -189,7 +238,7 @@ class Trainer:
                 episodes.append(self._episode_metrics(infos, i))
                 self.episode_return[i] = 0.0
             st.insert(obs_to_torch(next_obs, self.device), new_state, action, log_prob.float(), value.float(),
-                      self._column(reward), self._column(ended), boot)
+                      self._column(reward), self._column(ended), boot, self._labels(infos))
         self.straggler.mark_done()
         return episodes
 
@@ -225,9 +274,11 @@ class Trainer:
         t_start, frames_start = time.time(), c["frames"]
         last_path = None
         while c["update"] < self.num_updates:
-            self.ppo.set_progress(c["update"] / self.num_updates)
+            self.ppo.set_progress(c["update"] / self.num_updates, c["update"])
             t0 = time.time()
+            torch.set_num_threads(self.rollout_threads)
             episodes = self.collect_rollout()
+            torch.set_num_threads(self.update_threads)
             steps = self.storage.step
             t_rollout = time.time() - t0
             with torch.no_grad(), self._autocast():
@@ -235,6 +286,7 @@ class Trainer:
             self.storage.compute_returns(next_value, self.cfg.ppo.gamma, self.cfg.ppo.gae_lambda)
             stats = self.ppo.update(self.storage)
             self.storage.after_update()
+            self.act_state.pop("goal_image")  # the weights changed: re-encode every goal at the next step
             t_update = time.time() - t0 - t_rollout
 
             gathered = all_gather_objects((steps, episodes), info)
@@ -251,7 +303,9 @@ class Trainer:
                 scalars = {f"episode/{k}": v for k, v in self.window.means().items()}
                 scalars.update({f"loss/{k}": v for k, v in stats.items() if k != "skipped"})
                 scalars.update({"perf/fps": fps, "perf/rollout_s": t_rollout, "perf/update_s": t_update,
+                                "perf/act_s": self.act_time,
                                 "train/lr": self.ppo.lr, "train/clip": self.ppo.clip,
+                                "train/beta": beta(self.cfg.il, c["frames"]) if tc.algo == "il" else 0.0,
                                 "train/skipped_updates": c["skipped_updates"], "episode/count": self.window.count})
                 self.logger.scalars(c["update"], c["frames"], scalars)
             if c["update"] % tc.checkpoint_interval == 0 or c["update"] == self.num_updates:

@@ -22,13 +22,18 @@ def _train_cmd(run_dir, *extra):
             f"train.total_frames={UPDATES * 2 * 8}", "train.checkpoint_interval=1", "ppo.lr=0.001", *extra]
 
 
+ALGOS = {"ppo": [], "il": ["train.algo=il", "model.supervision=true", "il.beta_frames=32"]}
+
+
 @pytest.mark.slow
-def test_sigkill_then_resume_equals_uninterrupted(tmp_path):
+@pytest.mark.parametrize("algo", ALGOS)
+def test_sigkill_then_resume_equals_uninterrupted(tmp_path, algo):
     a_dir, b_dir = tmp_path / "a", tmp_path / "b"
-    full = subprocess.run(_train_cmd(a_dir), env=python_env(), capture_output=True, text=True, timeout=240)
+    extra = ALGOS[algo]  # il: beta crosses from expert to policy actions across the kill
+    full = subprocess.run(_train_cmd(a_dir, *extra), env=python_env(), capture_output=True, text=True, timeout=240)
     assert full.returncode == 0, full.stderr[-3000:]
 
-    killed = subprocess.Popen(_train_cmd(b_dir), env=python_env(), stdout=subprocess.DEVNULL,
+    killed = subprocess.Popen(_train_cmd(b_dir, *extra), env=python_env(), stdout=subprocess.DEVNULL,
                               stderr=subprocess.DEVNULL)
     target = b_dir / "ckpt" / "ckpt.0000002.pt"
     deadline = time.time() + 240
@@ -40,7 +45,7 @@ def test_sigkill_then_resume_equals_uninterrupted(tmp_path):
     saved = torch.load(b_dir / "ckpt/latest.pt", weights_only=False)["counters"]["update"]
     assert 2 <= saved < UPDATES, "the kill must land before the run finished"
 
-    resumed = subprocess.run(_train_cmd(b_dir, "--resume"), env=python_env(), capture_output=True, text=True,
+    resumed = subprocess.run(_train_cmd(b_dir, *extra, "--resume"), env=python_env(), capture_output=True, text=True,
                              timeout=240)
     assert resumed.returncode == 0, resumed.stderr[-3000:]
     a = torch.load(a_dir / "ckpt/latest.pt", weights_only=False)
@@ -66,7 +71,7 @@ def test_resume_refuses_a_changed_config():
 
 
 def test_unknown_config_key_lists_valid_keys():
-    with pytest.raises(ConfigError, match="Did you mean 'num_envs'.*Valid keys here: num_envs, total_frames"):
+    with pytest.raises(ConfigError, match="Did you mean 'num_envs'.*Valid keys here: algo, supervision_coef, num_envs, total_frames"):
         load_config(None, ["train.num_env=4"])
     with pytest.raises(ConfigError, match="must not exceed train.num_envs"):
         from rfsg.rl.trainer import Trainer

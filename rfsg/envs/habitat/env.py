@@ -209,7 +209,7 @@ class HabitatImageNavEnv(gym.Env):
         self._position = np.asarray(self._agent_state().position, np.float64)
         self._start_distance = float(metrics["distance_to_goal"])
         self._prev_potential = self._potential(metrics, self._goal_angle())
-        return self._observe(obs), {"distance_to_goal": float(metrics["distance_to_goal"])}
+        return self._observe(obs), self._supervise({"distance_to_goal": float(metrics["distance_to_goal"])})
 
     def step(self, action):
         action = int(action)
@@ -235,7 +235,23 @@ class HabitatImageNavEnv(gym.Env):
                 metrics, episode_id=episode.episode_id, scene_id=episode.scene_id,
                 difficulty=difficulty_of(episode.info or {}, self.split),
                 geodesic_distance=self._start_distance, path_length=self._path_length, steps=self._steps)
-        return self._observe(obs), reward, terminated, truncated, info
+        return self._observe(obs), reward, terminated, truncated, self._supervise(info)
+
+    def _supervise(self, info: dict) -> dict:
+        """``info`` plus the privileged signals of rfsg.envs.supervision, with ``env.supervision``:
+        the ShortestPathFollower's action and the goal in the agent frame (MiniWorld's heading
+        convention, via rfsg.envs.episodes.quaternion_heading; habitat's x and z are MiniWorld's)."""
+        if self.cfg.supervision:
+            from rfsg.envs.episodes import quaternion_heading
+            from rfsg.envs.supervision import goal_relative
+
+            goal = self._episode.goals[0].position
+            distance = float(self.habitat_env.get_metrics()["distance_to_goal"])
+            info["expert_action"] = self.oracle_action()
+            info["goal_relative"] = goal_relative(
+                (self._position[0], self._position[2]), quaternion_heading(_xyzw(self._agent_state().rotation)),
+                (goal[0], goal[2]), quaternion_heading(self._goal_rotation), distance, float(self.cfg.success_distance))
+        return info
 
     def oracle_action(self) -> int:
         """Next action of habitat's ShortestPathFollower towards the goal (STOP inside success_distance)."""

@@ -1,0 +1,74 @@
+"""Imitation of the shortest-path expert: DAgger (Ross et al. 2011) inside the PPO trainer.
+
+Every stored step carries the expert's action for its observation (``env.supervision``). The
+executed action is the expert's with probability beta and the policy's own sample otherwise, so the
+learner sees the states its own mistakes lead to, labelled with how to recover. beta decays linearly
+from ``il.beta_start`` to ``il.beta_end`` over ``il.beta_frames`` frames (beta = 1 throughout is
+plain behaviour cloning with noise-free demonstrations).
+
+The loss per minibatch of whole recurrent sequences is::
+
+    L = sum_t w_t CE_ls(pi(. | o_<=t), a*_t) / sum_t w_t  +  c_v L_value  +  aux losses
+
+with label smoothing ``ls`` (``il.label_smoothing``) and inflection weighting (Wijmans et al.
+2019): ``w_t = il.inflection_weight`` where the expert's action differs from its previous one in the
+same episode (or the episode starts), else 1, so long runs of FORWARD do not drown the turns. The
+step at t = 0 of a rollout that continues an episode has no stored previous label and counts as no
+inflection. ``L_value`` fits the critic to the rollout's GAE returns under the executed (mixed)
+policy, so that a PPO fine-tune starts from a critic that knows the task.
+"""
+
+from __future__ import annotations
+
+import torch
+import torch.nn.functional as F
+
+from rfsg.rl.config import ILConfig
+from rfsg.rl.ppo import Learner
+
+
+def beta(cfg: ILConfig, frames: int) -> float:
+    """The expert-execution probability after ``frames`` frames."""
+    if cfg.beta_frames == 0 or frames >= cfg.beta_frames:
+        return cfg.beta_end
+    return cfg.beta_start + (cfg.beta_end - cfg.beta_start) * frames / cfg.beta_frames
+
+
+def inflection_weights(expert: torch.Tensor, masks: torch.Tensor, weight: float) -> torch.Tensor:
+    """(T, N, 1) weights: ``weight`` where the expert's action changed since the previous step of the
+    same episode or the episode starts (``masks == 0``), else 1."""
+    changed = torch.zeros_like(expert, dtype=torch.bool)
+    changed[1:] = expert[1:] != expert[:-1]
+    changed |= masks < 0.5
+    return torch.where(changed, torch.full_like(masks, weight), torch.ones_like(masks))
+
+
+def il_loss(out: dict, batch: dict, cfg: ILConfig) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+    """The DAgger loss of the module docstring, and its parts (``accuracy``: greedy action = expert's)."""
+    logits = out["logits"].float()
+    expert = batch["labels"]["expert_action"]
+    w = inflection_weights(expert, batch["masks"], cfg.inflection_weight)
+    ce = F.cross_entropy(logits.flatten(0, 1), expert.view(-1), label_smoothing=cfg.label_smoothing,
+                         reduction="none").view_as(w)
+    action_loss = (w * ce).sum() / w.sum()
+    value_loss = 0.5 * (out["value"].float() - batch["returns"]).pow(2).mean()
+    total = action_loss + cfg.value_loss_coef * value_loss
+    parts = {"action_loss": action_loss, "value_loss": value_loss}
+    for name, loss in out["aux_losses"].items():
+        total = total + loss.float()
+        parts[f"aux/{name}"] = loss.float()
+    with torch.no_grad():
+        parts["accuracy"] = (logits.argmax(-1, keepdim=True) == expert).float().mean()
+        parts["entropy"] = torch.distributions.Categorical(logits=logits).entropy().mean()
+    return total, parts
+
+
+class DAgger(Learner):
+    """The imitation learner: the shared update loop (rfsg.rl.ppo.Learner) with ``il_loss``."""
+
+    def __init__(self, policy, ppo_cfg, il_cfg: ILConfig, **kwargs):
+        super().__init__(policy, ppo_cfg, **kwargs)
+        self.il_cfg = il_cfg
+
+    def loss(self, out, batch):
+        return il_loss(out, batch, self.il_cfg)

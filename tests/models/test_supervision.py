@@ -1,0 +1,44 @@
+"""The goal-relative supervision loss against a hand computation, and the head's place in the policy."""
+
+import torch
+import torch.nn.functional as F
+
+from rfsg.models import build_policy
+from rfsg.models.supervision import DISTANCE_SCALE, supervision_loss
+from tests.models.helpers import make_cfg
+
+
+def test_loss_by_hand():
+    pred = torch.tensor([[[0.5, 0.2, -0.1, 1.0, 0.0, 2.0]]])
+    target = torch.tensor([[[5.0, 0.0, 10.0, 0.0, 1.0, 1.0]]])
+    parts = supervision_loss(pred, target, torch.ones(1, 1, 1))
+    # Huber(beta=1) of (0.5 - 1.0) = 0.125; of (0.2 - 0) = 0.02, of (-0.1 - 2.0) = 2.1 - 0.5 = 1.6
+    assert parts["distance"].item() == torch.tensor(0.125).item()
+    assert abs(parts["position"].item() - (0.02 + 1.6) / 2) < 1e-6
+    # cos: (1 - 0) -> 0.5; sin: (0 - 1) -> 0.5
+    assert abs(parts["heading"].item() - 0.5) < 1e-6
+    assert abs(parts["stop"].item() - F.softplus(torch.tensor(-2.0)).item()) < 1e-6
+    assert DISTANCE_SCALE == 5.0
+
+
+def test_invalid_steps_do_not_count():
+    pred = torch.zeros(2, 1, 6)
+    target = torch.zeros(2, 1, 6)
+    target[1] = 100.0
+    parts = supervision_loss(pred, target, torch.tensor([[[1.0]], [[0.0]]]))
+    assert parts["distance"].item() == 0.0 and parts["position"].item() == 0.0
+
+
+def test_the_head_is_off_by_default_and_act_never_uses_it():
+    assert build_policy(make_cfg("film", scene_graph=False)).supervision is None
+    policy = build_policy(make_cfg("film", scene_graph=False, distill=False, supervision=True)).eval()
+    g = torch.Generator().manual_seed(0)
+    obs = {"rgb": torch.randint(0, 256, (2, 64, 64, 3), dtype=torch.uint8, generator=g),
+           "imagegoal": torch.randint(0, 256, (2, 64, 64, 3), dtype=torch.uint8, generator=g)}
+    state = policy.initial_state(2, "cpu")
+    before = policy.act(obs, state, torch.zeros(2, 1, dtype=torch.long), torch.zeros(2, 1), deterministic=True)
+    with torch.no_grad():
+        for p in policy.supervision.parameters():
+            p.add_(1.0)
+    after = policy.act(obs, state, torch.zeros(2, 1, dtype=torch.long), torch.zeros(2, 1), deterministic=True)
+    assert torch.equal(before[0], after[0]) and torch.equal(before[2], after[2])

@@ -1,0 +1,119 @@
+"""Imitation (rfsg.rl.il): the beta schedule, inflection weights and the loss by hand, bad settings,
+DAgger's executed actions in a real trainer, and PPO's fine-tuning warm-ups."""
+
+import math
+
+import pytest
+import torch
+import torch.nn.functional as F
+
+from rfsg.config import ConfigError, load_config
+from rfsg.rl.config import ILConfig
+from rfsg.rl.il import beta, il_loss, inflection_weights
+from tests.rl.helpers import TINY_RUN
+
+
+def test_beta_schedule():
+    cfg = ILConfig(beta_start=1.0, beta_end=0.2, beta_frames=100)
+    assert [beta(cfg, f) for f in (0, 50, 100, 1000)] == pytest.approx([1.0, 0.6, 0.2, 0.2])
+    assert beta(ILConfig(beta_start=1.0, beta_end=0.3, beta_frames=0), 0) == 0.3
+
+
+@pytest.mark.parametrize("key,value", [("il.beta_start", "1.5"), ("il.beta_end", "-0.1")])
+def test_beta_outside_unit_interval_is_an_error_naming_the_value(key, value):
+    with pytest.raises(ConfigError, match=rf"'{key}' is a probability.*{value}"):
+        load_config(None, [f"{key}={value}"])
+
+
+def test_unknown_algo_is_an_error():
+    with pytest.raises(ConfigError, match="'train.algo' must be ppo or il, got 'bc'"):
+        load_config(None, ["train.algo=bc"])
+
+
+def test_inflection_weights_by_hand():
+    # env 0: F F L L F with an episode start at t = 3; env 1: all FORWARD
+    expert = torch.tensor([[1, 1], [1, 1], [2, 1], [2, 1], [1, 1]]).unsqueeze(-1)
+    masks = torch.tensor([[0, 0], [1, 1], [1, 1], [0, 1], [1, 1]], dtype=torch.float32).unsqueeze(-1)
+    w = inflection_weights(expert, masks, 3.0)[..., 0]
+    assert w[:, 0].tolist() == [3.0, 1.0, 3.0, 3.0, 3.0]
+    assert w[:, 1].tolist() == [3.0, 1.0, 1.0, 1.0, 1.0]
+
+
+def test_loss_by_hand():
+    logits = torch.tensor([[[2.0, 0.0, 0.0, 0.0]], [[0.0, 1.0, 0.0, 0.0]]], requires_grad=True)
+    out = {"logits": logits, "value": torch.tensor([[[1.0]], [[0.0]]]), "aux_losses": {"distill": torch.tensor(0.5)}}
+    batch = {"labels": {"expert_action": torch.tensor([[[0]], [[2]]])}, "masks": torch.tensor([[[0.0]], [[1.0]]]),
+             "returns": torch.tensor([[[3.0]], [[0.0]]])}
+    cfg = ILConfig(inflection_weight=2.0, label_smoothing=0.1, value_loss_coef=0.5)
+    total, parts = il_loss(out, batch, cfg)
+
+    def ce(row, target, ls=0.1):
+        logp = F.log_softmax(torch.tensor(row), -1)
+        return -((1 - ls) * logp[target] + ls * logp.mean()).item()
+
+    # step 0 starts an episode (weight 2), step 1 changes the label (weight 2): a plain mean here
+    expected_ce = (2 * ce([2.0, 0, 0, 0], 0) + 2 * ce([0, 1.0, 0, 0], 2)) / 4
+    assert parts["action_loss"].item() == pytest.approx(expected_ce, rel=1e-6)
+    assert parts["value_loss"].item() == pytest.approx(0.5 * (4.0 + 0.0) / 2)
+    assert total.item() == pytest.approx(expected_ce + 0.5 * 1.0 + 0.5, rel=1e-6)
+    assert parts["accuracy"].item() == 0.5
+
+
+def _trainer(tmp_path, *overrides):
+    from rfsg.rl.trainer import Trainer
+
+    cfg = load_config(None, [*TINY_RUN, f"train.run_dir={tmp_path}", "env.num_actions=4", "train.algo=il",
+                             "ppo.num_steps=16", "train.total_frames=64", *overrides])
+    return Trainer(cfg)
+
+
+@pytest.mark.parametrize("b", [1.0, 0.0])
+def test_dagger_executes_the_expert_with_probability_beta(tmp_path, b):
+    trainer = _trainer(tmp_path, f"il.beta_start={b}", f"il.beta_end={b}", "il.beta_frames=0")
+    try:
+        trainer.collect_rollout()
+        st = trainer.storage
+        same = (st.actions == st.labels["expert_action"][:-1]).float().mean().item()
+        # the stored previous action of each step is the executed one
+        assert torch.equal(st.prev_actions[1:][st.masks[1:] > 0], st.actions[st.masks[1:] > 0])
+    finally:
+        trainer.close()
+    if b == 1.0:
+        assert same == 1.0
+    else:  # an untrained policy's samples agree with the expert about as often as chance
+        assert same < 0.6
+
+
+def test_missing_expert_labels_name_the_backend(tmp_path):
+    trainer = _trainer(tmp_path)
+    try:
+        with pytest.raises(ConfigError, match="env backend 'miniworld' gives no \\['expert_action'\\]"):
+            trainer._labels({"goal_relative": [[0.0] * 6] * 2})
+    finally:
+        trainer.close()
+
+
+def test_critic_warmup_moves_only_the_critic_then_lr_ramps():
+    from rfsg.models import build_policy
+    from rfsg.rl.ppo import PPO
+    from tests.rl.test_ppo import _filled_storage
+
+    cfg = load_config(None, ["env.resolution=64", "env.num_actions=4", "model.fusion=film", "model.distill=false",
+                             "model.scene_graph=false", "ppo.critic_warmup_updates=1", "ppo.lr_warmup_updates=3",
+                             "ppo.lr=1e-3", "ppo.ppo_epochs=1", "ppo.num_mini_batch=1"])
+    torch.manual_seed(0)
+    policy = build_policy(cfg)
+    ppo = PPO(policy, cfg.ppo)
+    storage = _filled_storage(policy, 6, 2, 64)
+    before = {k: v.clone() for k, v in policy.state_dict().items()}
+    ppo.set_progress(0.0, update=0)
+    ppo.update(storage)
+    changed = {k for k, v in policy.state_dict().items() if not torch.equal(v, before[k])}
+    assert {k for k in changed if not k.startswith("encoder.normalizer")} == {"critic.weight", "critic.bias"}
+    lrs = []
+    for update in range(1, 6):
+        ppo.set_progress(0.0, update=update)
+        lrs.append(ppo.lr)
+        assert ppo.frozen == []
+    assert lrs == pytest.approx([0.25e-3, 0.5e-3, 0.75e-3, 1e-3, 1e-3])
+    assert math.isclose(ppo.cfg.lr, 1e-3)
