@@ -1,4 +1,4 @@
-"""The paper's runtime table on this machine; the same as ``rfsg bench model`` (see rfsg/models/runtime.py).
+"""The paper's runtime table on this machine; the same as ``rfsg bench model`` (see rfsg/bench/runtime.py).
 
     python benchmarks/model_runtime.py --json model.json [--threads 1 2 --backends reference,fast,onnx --ablations]
 """
@@ -6,7 +6,7 @@
 import argparse
 import sys
 
-from rfsg.models.perf_cli import register_bench
+from rfsg.bench.cli import register_bench
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(prog="model_runtime")

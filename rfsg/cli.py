@@ -11,7 +11,7 @@ CLI_MODULES = (
     "rfsg.envs.cli",
     "rfsg.envs.habitat.cli",
     "rfsg.models.cli",
-    "rfsg.models.perf_cli",
+    "rfsg.bench.cli",
     "rfsg.rl.cli",
     "rfsg.eval.cli",
     "rfsg.detect.cli",

@@ -22,13 +22,10 @@ import yaml
 
 from rfsg.detect.config import DetectorConfig
 from rfsg.envs.config import EnvConfig
+from rfsg.errors import ConfigError  # defined in the leaf module; `from rfsg.config import ConfigError` stays valid
 from rfsg.eval.config import EvalConfig
 from rfsg.models.config import ModelConfig
 from rfsg.rl.config import ILConfig, PPOConfig, TrainConfig
-
-
-class ConfigError(ValueError):
-    """A config file or override names an unknown key or holds a value of the wrong type."""
 
 
 @dataclass

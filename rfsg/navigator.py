@@ -9,7 +9,9 @@ Inputs are checked (shape, dtype, value range) with errors that say how to fix t
 another size are resized (short side to the training resolution, then a centre crop, as the
 official ``ResizeCenterCropper``) or rejected, as ``on_size_mismatch`` says. The Navigator keeps
 the GRU state, the scene-graph memory and the previous action between calls; ``reset`` clears them.
-It steps the policy exactly as ``rfsg eval`` does (greedy unless ``deterministic=False``).
+It steps the policy exactly as ``rfsg eval`` and the training rollouts do, through the fast step
+``rfsg.models.fast.FastPolicy`` (the goal image is encoded once per ``reset``; greedy unless
+``deterministic=False``).
 """
 
 from __future__ import annotations
@@ -55,7 +57,7 @@ class Navigator:
 
     @property
     def state(self) -> dict:
-        """The recurrent state (GRU hidden state and scene-graph memory), batch of one."""
+        """The recurrent state (GRU hidden state, scene-graph memory and the goal cache), batch of one."""
         return self._agent.state
 
     def reset(self, goal_image, goal_detections=None) -> None:

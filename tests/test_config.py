@@ -49,3 +49,25 @@ def test_base_chain(tmp_path):
 def test_missing_file():
     with pytest.raises(ConfigError, match="config file not found"):
         load_config("nope.yaml")
+
+
+@pytest.mark.parametrize("module", ["rfsg.envs.config", "rfsg.envs.habitat.config", "rfsg.models.config",
+                                    "rfsg.rl.config", "rfsg.eval.config", "rfsg.detect.config"])
+def test_section_configs_import_first_and_raise_the_one_config_error(module):
+    """No rfsg.config <-> section-config cycle: each section imports on its own in a fresh interpreter
+    (without torch), and its validate() raises rfsg.errors.ConfigError, which rfsg.config re-exports."""
+    import subprocess
+    import sys
+
+    code = (f"import sys, {module} as m, rfsg.errors as e\n"
+            "assert 'rfsg.config' not in sys.modules and 'torch' not in sys.modules\n"
+            "import rfsg.config\n"
+            "assert rfsg.config.ConfigError is e.ConfigError\n")
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_validate_raises_config_error_from_the_leaf_module():
+    import rfsg.errors
+
+    with pytest.raises(rfsg.errors.ConfigError, match="eval.num_envs"):
+        load_config(overrides=["eval.num_envs=0"])

@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal
 
+from rfsg.errors import ConfigError
+
 
 @dataclass
 class DetectorTrainConfig:
@@ -49,8 +51,6 @@ class DetectorConfig:
     """``rfsg detector train`` settings."""
 
     def validate(self) -> None:
-        from rfsg.config import ConfigError
-
         if not 0.0 <= self.conf_threshold <= 1.0 or not 0.0 <= self.iou_threshold <= 1.0:
             raise ConfigError("'detector.conf_threshold' and 'detector.iou_threshold' must lie in [0, 1]")
         if self.imgsz is not None and (self.imgsz <= 0 or self.imgsz % 32):

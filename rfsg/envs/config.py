@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from rfsg.envs.habitat.config import HabitatConfig
+from rfsg.errors import ConfigError
 
 
 @dataclass
@@ -83,7 +84,6 @@ class EnvConfig:
     """env.backend=habitat only: datasets, agent body, sliding, goal heading (rfsg.envs.habitat.config)."""
 
     def validate(self) -> None:
-        from rfsg.config import ConfigError
         from rfsg.envs.scenes import SPLITS
 
         if self.backend == "miniworld" and self.split not in SPLITS:

@@ -54,13 +54,21 @@ class OracleAgent:
 
 class PolicyAgent:
     """A policy with the ``act`` contract of docs/architecture.md, stepping a batch of envs. It
-    keeps the recurrent state (GRU and scene-graph memory) and the previous actions; the state of
-    an env is reset by ``masks = 0`` on the first observation of each of its episodes."""
+    keeps the recurrent state (GRU and scene-graph memory, and the goal cache) and the previous
+    actions; the state of an env is reset by ``masks = 0`` on the first observation of each of its
+    episodes.
+
+    An ``RFSGPolicy`` acts through ``rfsg.models.fast.FastPolicy`` (its goal side encoded once per
+    episode), the same step the training rollouts take; any other object with the ``act`` contract
+    (``OnnxPolicy``, a ``FastPolicy``, the reference ``RFSGPolicy.act`` wrapped for a test) is used as is."""
 
     name = "policy"
 
     def __init__(self, policy, device, deterministic: bool = True, seed: int = 0):
-        self.policy = policy.eval()
+        from rfsg.models.fast import FastPolicy
+        from rfsg.models.policy import RFSGPolicy
+
+        self.policy = FastPolicy(policy) if isinstance(policy, RFSGPolicy) else policy
         self.device = device
         self.deterministic = deterministic
         self.seed = seed

@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
+from rfsg.errors import ConfigError
+
 
 @dataclass
 class EvalConfig:
@@ -44,8 +46,6 @@ class EvalConfig:
     """At most this many episodes in the map grid (the first ones)."""
 
     def validate(self) -> None:
-        from rfsg.config import ConfigError  # rfsg.config imports this module
-
         if self.num_envs < 1:
             raise ConfigError(f"'eval.num_envs' must be at least 1, got {self.num_envs}")
         if self.episodes is not None and self.episodes < 1:

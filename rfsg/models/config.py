@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
+from rfsg.errors import ConfigError
+
 FUSIONS = (
     # Tab. "feature fusion architecture": FiLM (the FGPrompt baseline) and its ablations.
     "film",
@@ -88,8 +90,6 @@ class ModelConfig:
     """Size of the previous-action embedding (Embedding(num_actions + 1, d); index 0 = episode start)."""
 
     def validate(self) -> None:
-        from rfsg.config import ConfigError
-
         if self.fusion not in FUSIONS:
             raise ConfigError(f"'model.fusion' must be one of {list(FUSIONS)}, got {self.fusion!r}")
         for name in ("graph_nodes", "instance_dim", "hidden_size", "num_recurrent_layers", "prev_action_dim"):

@@ -1,14 +1,21 @@
 """``rfsg bench train``: training throughput and peak memory (also ``benchmarks/train_throughput.py``).
 
-Two measurements per (model config, resolution, precision), each in a fresh subprocess so that peak RSS
-belongs to that configuration alone:
+Two measurements per (model config, resolution, precision, algorithm), each in a fresh subprocess so
+that peak RSS belongs to that configuration alone:
 
-- **end-to-end**: the real trainer (MiniWorld envs, rollouts, GAE, PPO update) for 1 warm-up + k
+- **end-to-end**: the real trainer (MiniWorld envs, rollouts, GAE, update) for 1 warm-up + k
   updates; frames/s = env steps / (rollout + update time) over the timed updates, read from the run's
   metrics.jsonl.
-- **learner**: the PPO update alone on a full rollout buffer (random images, real recurrent states);
+- **learner**: the update alone on a full rollout buffer (random images, real recurrent states);
   samples/s = ppo_epochs * T * N / update time, i.e. observation+goal pairs through forward+backward,
   the unit of the reference numbers in docs/training.md.
+
+Algorithms (``--algos``): ``ppo`` is the config as it is (``train.algo=ppo``); ``il`` is the DAgger
+loop (``train.algo=il``) with the goal-relative supervision head on (``model.supervision=true``), so
+its env workers also compute the expert's action and the goal-relative targets, and its learner-only
+buffer holds those labels (``RolloutStorage(label_template=...)``, as the trainer's ``_labels``).
+Rollouts run with ``train.rollout_threads`` torch threads (``--rollout-threads``), the update with
+``train.num_threads`` (``--threads``).
 
 Peak memory: the learner process's max RSS (env workers excluded), and ``torch.cuda.max_memory_allocated``
 on CUDA.
@@ -35,6 +42,11 @@ def _peak_memory(device) -> dict:
     return out
 
 
+ALGOS = ("ppo", "il")
+ALGO_OVERRIDES = {"ppo": ["train.algo=ppo"], "il": ["train.algo=il", "model.supervision=true"]}
+"""What each ``--algos`` entry sets on top of the model config."""
+
+
 def _config(spec: dict, run_dir: str):
     from rfsg.config import load_config
 
@@ -42,8 +54,10 @@ def _config(spec: dict, run_dir: str):
     return load_config(spec["config"], [
         f"env.resolution={spec['resolution']}", f"device={spec['device']}",
         f"train.num_envs={N}", f"ppo.num_steps={T}", f"train.total_frames={T * N * (1 + spec['updates'])}",
-        f"train.bf16={spec['bf16']}", f"train.num_threads={spec['threads']}", f"train.run_dir={run_dir}",
+        f"train.bf16={spec['bf16']}", f"train.num_threads={spec['threads']}",
+        f"train.rollout_threads={spec['rollout_threads']}", f"train.run_dir={run_dir}",
         "train.log_interval=1", "train.progress=false", f"train.checkpoint_interval={10**6}",
+        *ALGO_OVERRIDES[spec["algo"]],
     ])
 
 
@@ -68,7 +82,10 @@ def _learner(spec: dict) -> dict:
     import torch
 
     from rfsg.config import resolve_device
+    from rfsg.envs.supervision import GOAL_RELATIVE
     from rfsg.models import build_policy
+    from rfsg.models.fast import FastPolicy
+    from rfsg.rl.il import DAgger
     from rfsg.rl.ppo import PPO
     from rfsg.rl.rollout import RolloutStorage
 
@@ -83,17 +100,31 @@ def _learner(spec: dict) -> dict:
            "imagegoal": torch.randint(0, 256, (N, R, R, 3), dtype=torch.uint8, device=device),
            "detections": torch.zeros(N, k, 6, device=device),
            "num_detections": torch.zeros(N, 1, dtype=torch.long, device=device)}
-    state = policy.initial_state(N, device)
-    storage = RolloutStorage(T, N, obs, state, device)
-    storage.start(obs, state)
+    il = spec["algo"] == "il"
+
+    def labels():  # what the trainer's _labels stores for an il run (random values: runtime only)
+        if not il:
+            return None
+        return {"expert_action": torch.randint(0, cfg.env.num_actions, (N, 1), device=device),
+                "goal_relative": torch.randn(N, len(GOAL_RELATIVE), device=device)}
+
+    # Fill the buffer as the trainer does: act through the fast step, store the policy's own state keys.
+    actor = FastPolicy(policy)
+    keys = tuple(policy.initial_state(1, device))
+    act_state = actor.initial_state(N, device)
+    state = {k: act_state[k] for k in keys}
+    storage = RolloutStorage(T, N, obs, state, device, label_template=labels())
+    storage.start(obs, state, labels())
     with torch.no_grad():
         for _ in range(T):
-            o, s, pa, m = storage.current()
-            value, action, log_prob, state = policy.act(o, s, pa, m)
-            storage.insert(o, state, action, log_prob, value, torch.randn(N, 1, device=device),
-                           torch.zeros(N, 1, device=device), torch.zeros(N, 1, device=device))
+            o, _, pa, m = storage.current()
+            value, action, log_prob, act_state = actor.act(o, act_state, pa, m)
+            storage.insert(o, {k: act_state[k] for k in keys}, action, log_prob, value,
+                           torch.randn(N, 1, device=device), torch.zeros(N, 1, device=device),
+                           torch.zeros(N, 1, device=device), labels())
         storage.compute_returns(policy.get_value(*storage.current()), 0.99, 0.95)
-    ppo = PPO(policy, cfg.ppo, bf16=spec["bf16"])
+    learner = dict(bf16=spec["bf16"], supervision_coef=cfg.train.supervision_coef)
+    ppo = DAgger(policy, cfg.ppo, cfg.il, **learner) if il else PPO(policy, cfg.ppo, **learner)
     times = []
     for _ in range(1 + spec["updates"]):
         t0 = time.perf_counter()
@@ -114,21 +145,30 @@ def run_benchmark(args) -> list[dict]:
     precisions = {"off": [False], "on": [True], "both": [False, True]}[args.bf16]
     results = []
     env = {**os.environ, "OMP_NUM_THREADS": str(args.threads)}
+    algos = [a.strip() for a in args.algos.split(",") if a.strip()]
+    bad = [a for a in algos if a not in ALGOS]
+    if bad or not algos:
+        from rfsg.errors import ConfigError
+
+        raise ConfigError(f"--algos: unknown {bad or algos}; choose from {list(ALGOS)}")
     for config in args.configs.split(","):
         for res in (int(r) for r in args.resolutions.split(",")):
             for bf16 in precisions:
                 for kind in args.kinds.split(","):
-                    spec = {"kind": kind, "model": Path(config).stem, "config": str(Path(config).resolve()), "resolution": res, "bf16": bf16,
-                            "num_envs": args.num_envs, "num_steps": args.num_steps, "updates": args.updates,
-                            "threads": args.threads, "device": args.device}
-                    proc = subprocess.run([sys.executable, "-m", "rfsg.rl.bench", json.dumps(spec)], env=env,
-                                          capture_output=True, text=True)
-                    if proc.returncode != 0:
-                        print(proc.stderr[-3000:], file=sys.stderr)
-                        raise RuntimeError(f"benchmark failed for {spec}")
-                    row = {**spec, **json.loads(proc.stdout.strip().splitlines()[-1])}
-                    results.append(row)
-                    _print_row(row)
+                    for algo in algos:  # side by side: the same model, resolution and precision
+                        spec = {"kind": kind, "algo": algo, "model": Path(config).stem,
+                                "config": str(Path(config).resolve()), "resolution": res, "bf16": bf16,
+                                "num_envs": args.num_envs, "num_steps": args.num_steps, "updates": args.updates,
+                                "threads": args.threads, "rollout_threads": args.rollout_threads,
+                                "device": args.device}
+                        proc = subprocess.run([sys.executable, "-m", "rfsg.rl.bench", json.dumps(spec)], env=env,
+                                              capture_output=True, text=True)
+                        if proc.returncode != 0:
+                            print(proc.stderr[-3000:], file=sys.stderr)
+                            raise RuntimeError(f"benchmark failed for {spec}")
+                        row = {**spec, **json.loads(proc.stdout.strip().splitlines()[-1])}
+                        results.append(row)
+                        _print_row(row)
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=2))
     return results
@@ -139,7 +179,7 @@ def _print_row(r: dict) -> None:
             else f"{r['samples_per_s']:7.1f} samples/s")
     mem = f"peak RSS {r['peak_rss_mb']:.0f} MB" + (f", CUDA {r['cuda_max_allocated_mb']:.0f} MB"
                                                    if "cuda_max_allocated_mb" in r else "")
-    print(f"{r['kind']:10s} {r['model']:5s} {r['resolution']:4d}px {'bf16' if r['bf16'] else 'fp32'}  "
+    print(f"{r['kind']:10s} {r['algo']:3s} {r['model']:5s} {r['resolution']:4d}px {'bf16' if r['bf16'] else 'fp32'}  "
           f"{rate}  update {r['update_s']:.2f}s  {mem}", flush=True)
 
 

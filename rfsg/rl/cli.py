@@ -46,7 +46,8 @@ def _bench_train(args) -> int:
 
 
 def register_bench(bench_sub) -> None:
-    p = bench_sub.add_parser("train", help="training frames/s, learner samples/s and peak memory (film, rfsg; 64, 128 px)")
+    p = bench_sub.add_parser("train", help="training frames/s, learner samples/s and peak memory "
+                                           "(film, rfsg; ppo, il; 64, 128 px)")
     p.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     p.add_argument("--configs", default="configs/film.yaml,configs/rfsg.yaml",
                    help="comma-separated model configs (the FGPrompt baseline and the full method by default)")
@@ -54,8 +55,12 @@ def register_bench(bench_sub) -> None:
     p.add_argument("--num-envs", type=int, default=4)
     p.add_argument("--num-steps", type=int, default=32, help="rollout length per update")
     p.add_argument("--updates", type=int, default=2, help="timed updates after one warm-up update")
-    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--threads", type=int, default=2, help="torch threads of the update (train.num_threads)")
+    p.add_argument("--rollout-threads", type=int, default=1,
+                   help="torch threads while collecting rollouts (train.rollout_threads)")
     p.add_argument("--bf16", choices=["off", "on", "both"], default="both")
     p.add_argument("--device", default="auto")
     p.add_argument("--kinds", default="end_to_end,learner", help="end_to_end and/or learner")
+    p.add_argument("--algos", default="ppo,il",
+                   help="ppo and/or il (train.algo=il with model.supervision=true), timed side by side")
     p.set_defaults(func=_bench_train)

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from rfsg.errors import ConfigError
+
 
 @dataclass
 class PPOConfig:
@@ -50,8 +52,6 @@ class PPOConfig:
     """PIRLNav fine-tuning: after the critic warm-up, ramp the learning rate linearly from 0 over this many updates."""
 
     def validate(self) -> None:
-        from rfsg.config import ConfigError
-
         for name in ("lr", "eps", "ppo_epochs", "num_mini_batch", "num_steps"):
             if getattr(self, name) <= 0:
                 raise ConfigError(f"'ppo.{name}' must be positive, got {getattr(self, name)}")
@@ -78,8 +78,6 @@ class ILConfig:
     """Weight of the critic's regression on the GAE returns (0 leaves the critic untrained)."""
 
     def validate(self) -> None:
-        from rfsg.config import ConfigError
-
         for name in ("beta_start", "beta_end"):
             value = getattr(self, name)
             if not 0.0 <= value <= 1.0:
@@ -138,8 +136,6 @@ class TrainConfig:
     """With init_from: re-initialise the critic after loading."""
 
     def validate(self) -> None:
-        from rfsg.config import ConfigError
-
         if self.num_envs <= 0 or self.total_frames <= 0:
             raise ConfigError("'train.num_envs' and 'train.total_frames' must be positive")
         if self.checkpoint_interval <= 0 or self.keep_checkpoints <= 0 or self.log_interval <= 0:

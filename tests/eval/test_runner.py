@@ -70,6 +70,34 @@ def test_navigator_actions_equal_eval_actions(setup, random_checkpoint):
     assert len(actions) > 1 and actions == runs[1].actions
 
 
+def test_eval_fast_step_equals_reference_act(setup):
+    """rfsg eval acts through FastPolicy (goal side once per episode); on the same real episodes
+    (scene graph on, 2 envs, staggered episode starts) it takes exactly the actions of the reference
+    ``RFSGPolicy.act``, the test oracle, and gets the same results."""
+    from types import SimpleNamespace
+
+    from rfsg.models.fast import FastPolicy
+
+    policy, cfg, _, _ = setup
+    cfg = dataclasses.replace(cfg, eval=dataclasses.replace(cfg.eval, episodes=3))
+    episodes = select_episodes(cfg)
+    rc = run_config(cfg)
+    agent = PolicyAgent(policy, torch.device("cpu"))
+    assert isinstance(agent.policy, FastPolicy)
+    policy.eval()
+    reference = SimpleNamespace(initial_state=policy.initial_state, act=policy.act)
+    envs = make_eval_envs(cfg, episodes)
+    try:
+        fast = run_episodes(agent, rc, episodes, envs)
+        ref = run_episodes(PolicyAgent(reference, torch.device("cpu")), rc, episodes, envs)
+    finally:
+        envs.close()
+    taken = [a for r in ref for a in r.actions]
+    assert len(episodes) == 9 and len(taken) > 40 and len(set(taken)) >= 3
+    assert [r.actions for r in fast] == [r.actions for r in ref]
+    assert [r.result for r in fast] == [r.result for r in ref]
+
+
 def test_eval_cli_writes_table_csv_json_video_maps(tmp_path, capsys):
     from rfsg.cli import main
 

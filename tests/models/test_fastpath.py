@@ -1,5 +1,7 @@
 """The inference fast path (goal cache) reproduces RFSGPolicy.act step for step."""
 
+from pathlib import Path
+
 import pytest
 import torch
 
@@ -101,3 +103,18 @@ def test_paired_streams_match_reference():
     """Batched encoders: the observation stream and the node encoder as one double-width network."""
     ref = build_policy(make_cfg("rfsg", RES, graph_goal_residual=True)).eval()
     assert _rollout(ref, FastPolicy(ref, paired=True), steps=8) < 1e-5
+
+
+SHIPPED = sorted(p for p in (Path(__file__).resolve().parents[2] / "configs").rglob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[str(p.relative_to(p.parents[1])) if p.parent.name != "configs"
+                                               else p.name for p in SHIPPED])
+def test_fast_path_matches_reference_for_every_shipped_config(path):
+    """rfsg eval, the Navigator and the rollouts act through FastPolicy for whatever model a checkpoint
+    holds: every shipped config (ablation rows included) at 64 px gives the reference's actions."""
+    from rfsg.config import load_config
+
+    torch.manual_seed(0)
+    ref = build_policy(load_config(path, [f"env.resolution={RES}", "device=cpu"]), load_node_encoder=False).eval()
+    assert _rollout(ref, FastPolicy(ref), steps=6) < 1e-5

@@ -11,6 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal
 
+from rfsg.errors import ConfigError
+
 
 @dataclass
 class HabitatConfig:
@@ -50,8 +52,6 @@ class HabitatConfig:
     a key that env.* decides (see rfsg.envs.habitat.settings) is overwritten by env.*."""
 
     def validate(self) -> None:
-        from rfsg.config import ConfigError
-
         if "{split}" not in self.data_path and not self.data_path.endswith(".json.gz"):
             raise ConfigError(f"'env.habitat.data_path' must be a .json.gz path (with {{split}}), got {self.data_path!r}")
         for name in ("agent_height", "agent_radius"):

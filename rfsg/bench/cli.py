@@ -1,15 +1,10 @@
-"""``rfsg bench model`` (the paper's runtime table, ``rfsg.models.runtime``) and ``rfsg export --onnx``."""
+"""``rfsg bench model``: the paper's runtime table (``rfsg.bench.runtime``)."""
 
 from __future__ import annotations
 
 
 def register(sub) -> None:
-    p = sub.add_parser("export", help="export a trained policy's per-step network (ONNX) for onnxruntime")
-    p.add_argument("--onnx", action="store_true", help="write ONNX (the only format so far)")
-    p.add_argument("--checkpoint", required=True, help="training checkpoint (.pt) to export")
-    p.add_argument("--out", required=True, help="step graph path (.onnx); the goal encoder goes to <stem>.goal.onnx")
-    p.add_argument("--check", action="store_true", help="run 20 steps in torch and onnxruntime and print the max abs difference")
-    p.set_defaults(func=_export)
+    """No top-level command: the runtime table is a ``rfsg bench`` subcommand."""
 
 
 def register_bench(bench_sub) -> None:
@@ -28,30 +23,11 @@ def register_bench(bench_sub) -> None:
     p.set_defaults(func=_bench_model)
 
 
-def _export(args) -> int:
-    import sys
-
-    if not args.onnx:
-        print("rfsg export: choose a format; --onnx is the only one", file=sys.stderr)
-        return 2
-    from rfsg.models.export import export_checkpoint
-
-    step, goal = export_checkpoint(args.checkpoint, args.out)
-    print(f"wrote {step} (step) and {goal} (goal encoder)")
-    if args.check:
-        from rfsg.models.export import parity_check
-        from rfsg.rl.checkpoint import load_policy
-
-        policy, _ = load_policy(args.checkpoint, "cpu")
-        print(f"max abs difference torch vs onnxruntime over 20 steps: {parity_check(policy, step, steps=20):.2e}")
-    return 0
-
-
 def _bench_model(args) -> int:
     import json
 
-    from rfsg.config import ConfigError
-    from rfsg.models.runtime import BACKENDS, format_table, run
+    from rfsg.bench.runtime import BACKENDS, format_table, run
+    from rfsg.errors import ConfigError
 
     backends = tuple(b.strip() for b in args.backends.split(",") if b.strip())
     bad = [b for b in backends if b not in BACKENDS]
@@ -64,7 +40,7 @@ def _bench_model(args) -> int:
           f"GPU {m.get('gpu', 'none')}, load {m['load_avg_1m']:.1f}; {args.resolution} px, random weights")
     print(format_table(result["records"]))
     if args.ablations:
-        from rfsg.models.runtime import ablations, format_ablations
+        from rfsg.bench.runtime import ablations, format_ablations
 
         result["ablations"] = ablations(args.resolution, 1, args.rounds, args.iters)
         print(format_ablations(result["ablations"]))

@@ -4,7 +4,7 @@ import importlib.util
 import json
 
 from rfsg.cli import main
-from rfsg.models.runtime import ROWS, format_table
+from rfsg.bench.runtime import ROWS, format_table
 
 
 def test_bench_model_writes_one_record_per_row_and_column(tmp_path, capsys):

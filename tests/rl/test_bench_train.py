@@ -1,0 +1,33 @@
+"""``rfsg bench train``: one run times today's PPO loop and the IL loop side by side, end to end
+(real trainer, real MiniWorld envs) and learner-only (timings themselves are never asserted)."""
+
+import json
+
+from rfsg.cli import main
+from tests.rl.helpers import REPO
+
+
+def test_bench_train_times_ppo_and_il_end_to_end_and_learner(tmp_path, capsys):
+    out = tmp_path / "train.json"
+    assert main(["bench", "train", "--configs", str(REPO / "configs/tiny.yaml"), "--resolutions", "64",
+                 "--updates", "1", "--bf16", "off", "--num-envs", "2", "--num-steps", "4", "--threads", "1",
+                 "--rollout-threads", "1", "--json", str(out)]) == 0
+    rows = json.loads(out.read_text())
+    assert sorted((r["kind"], r["algo"]) for r in rows) == [("end_to_end", "il"), ("end_to_end", "ppo"),
+                                                           ("learner", "il"), ("learner", "ppo")]
+    for r in rows:
+        assert r["rollout_threads"] == 1 and r["threads"] == 1 and r["resolution"] == 64
+        assert r["update_s"] > 0 and r["peak_rss_mb"] > 0
+        if r["kind"] == "end_to_end":
+            assert r["rollout_frames_per_s"] > r["frames_per_s"] > 0
+        else:
+            assert r["samples_per_s"] > 0 and r["bytes_per_step"] > 0
+    learner = {r["algo"]: r for r in rows if r["kind"] == "learner"}
+    assert learner["il"]["bytes_per_step"] > learner["ppo"]["bytes_per_step"]  # the stored labels
+    printed = capsys.readouterr().out
+    assert "end_to_end il " in printed and "learner    ppo" in printed
+
+
+def test_bench_train_rejects_an_unknown_algo(capsys):
+    assert main(["bench", "train", "--algos", "ppo,sac"]) == 2
+    assert "--algos: unknown ['sac']" in capsys.readouterr().err
