@@ -1,7 +1,7 @@
 """rfsg: image-goal navigation with RFSG (goal-guided fusion, self-distillation, image scene graph).
 
 ``import rfsg`` is cheap: it registers the embedded benchmark as the Gymnasium env
-``rfsg/ImageNav-v0`` without importing the simulator, and exposes :class:`Navigator` lazily.
+``rfsg/ImageNav-v0`` and ``rfsg/ImageNav-v1`` without importing the simulator, and exposes :class:`Navigator` lazily.
 """
 
 __version__ = "0.1.0"
@@ -10,6 +10,8 @@ import gymnasium as _gym
 
 if "rfsg/ImageNav-v0" not in _gym.registry:
     _gym.register(id="rfsg/ImageNav-v0", entry_point="rfsg.envs.imagenav:ImageNavEnv")
+if "rfsg/ImageNav-v1" not in _gym.registry:  # v1: furnished apartments with paintings (docs/envs.md)
+    _gym.register(id="rfsg/ImageNav-v1", entry_point="rfsg.envs.imagenav:ImageNavEnv", kwargs={"version": "v1"})
 
 
 def __getattr__(name):

@@ -20,10 +20,10 @@ from rfsg.envs.config import EnvConfig
 _ACTIONS = np.array([1, 1, 1, 2, 3])
 
 
-def bench_single(resolution: int, steps: int, seed: int = 0) -> dict:
+def bench_single(resolution: int, steps: int, seed: int = 0, version: str = "v0", msaa: int = 0) -> dict:
     from rfsg.envs.imagenav import ImageNavEnv
 
-    env = ImageNavEnv(config=EnvConfig(resolution=resolution), seed=seed)
+    env = ImageNavEnv(config=EnvConfig(resolution=resolution, version=version, msaa=msaa), seed=seed)
     env.reset()
     actions = np.random.default_rng(seed).choice(_ACTIONS, size=steps + 50)
     for a in actions[:50]:  # warm up caches
@@ -41,12 +41,57 @@ def bench_single(resolution: int, steps: int, seed: int = 0) -> dict:
         env.reset()
     reset_ms = (time.perf_counter() - t1) / 20 * 1e3
     env.close()
-    return {"mode": "single", "resolution": resolution, "num_envs": 1, "steps": steps,
+    return {"mode": "single", "version": version, "msaa": msaa, "resolution": resolution, "num_envs": 1, "steps": steps,
             "steps_per_s": round(steps / dt, 1), "ms_per_step": round(dt / steps * 1e3, 3),
             # CPU time of all the process's threads (llvmpipe renders in its own): the speed an idle
             # core would give, when other work shares the machine.
             "cpu_ms_per_step": round(cpu / steps * 1e3, 3), "steps_per_cpu_s": round(steps / cpu, 1),
             "reset_ms": round(reset_ms, 1), "resets": resets}
+
+
+def bench_fourrooms(resolution: int, steps: int, seed: int = 0) -> dict:
+    """MiniWorld's own ``MiniWorld-FourRooms-v0`` at the same resolution (its step renders the observation)."""
+    import contextlib
+    import io
+
+    import gymnasium as gym
+
+    from rfsg.envs._gl import import_miniworld
+
+    import_miniworld()
+    with contextlib.redirect_stdout(io.StringIO()):
+        env = gym.make("MiniWorld-FourRooms-v0", obs_width=resolution, obs_height=resolution).unwrapped
+    env.reset(seed=seed)
+    actions = np.random.default_rng(seed).choice([2, 2, 2, 0, 1], size=steps + 50)  # forward-biased, as above
+    for a in actions[:50]:
+        env.step(a)
+    t0, c0 = time.perf_counter(), time.process_time()
+    for a in actions[50:]:
+        _, _, term, trunc, _ = env.step(a)
+        if term or trunc:
+            env.reset()
+    dt, cpu = time.perf_counter() - t0, time.process_time() - c0
+    env.close()
+    return {"mode": "fourrooms", "resolution": resolution, "steps": steps, "steps_per_s": round(steps / dt, 1),
+            "ms_per_step": round(dt / steps * 1e3, 3), "cpu_ms_per_step": round(cpu / steps * 1e3, 3)}
+
+
+def compare(resolution: int = 128, steps: int = 500, rounds: int = 3) -> list[dict]:
+    """v0, v1 (MSAA 4 and 1) and MiniWorld-FourRooms-v0 side by side: ``rounds`` interleaved rounds in
+    one process, fresh envs each time (they share display list 1), best round of each reported."""
+    settings = [("fourrooms", None, None), ("v0", "v0", 4), ("v1", "v1", 4), ("v0 msaa1", "v0", 1), ("v1 msaa1", "v1", 1)]
+    best: dict[str, dict] = {}
+    for _ in range(rounds):
+        for name, version, msaa in settings:
+            rec = bench_fourrooms(resolution, steps) if version is None else bench_single(resolution, steps, 0, version, msaa)
+            if name not in best or rec["steps_per_s"] > best[name]["steps_per_s"]:
+                best[name] = dict(rec, setting=name)
+    base = best["fourrooms"]["steps_per_s"]
+    for name, rec in best.items():
+        rec["ratio_to_fourrooms"] = round(rec["steps_per_s"] / base, 3)
+        print(f"{name:10s} {resolution}px: {rec['steps_per_s']:7.1f} steps/s  {rec['ms_per_step']:.2f} ms/step "
+              f"{rec['cpu_ms_per_step']:.2f} ms CPU/step  x{rec['ratio_to_fourrooms']:.2f} FourRooms", flush=True)
+    return list(best.values())
 
 
 def bench_vector(resolution: int, num_envs: int, steps: int, seed: int = 0) -> dict:
@@ -66,8 +111,9 @@ def bench_vector(resolution: int, num_envs: int, steps: int, seed: int = 0) -> d
             "steps_per_s": round(steps * num_envs / dt, 1), "ms_per_step": round(dt / (steps * num_envs) * 1e3, 3)}
 
 
-def run(resolutions=(64, 128), num_envs=(1, 2, 4), steps: int = 1000, json_path: str | None = None) -> list[dict]:
-    records = []
+def run(resolutions=(64, 128), num_envs=(1, 2, 4), steps: int = 1000, json_path: str | None = None,
+        versions: bool = False) -> list[dict]:
+    records = compare(128, max(steps // 2, 100)) if versions else []
     for res in resolutions:
         rec = bench_single(res, steps)
         print(f"single  {res:4d}px  1 env : {rec['steps_per_s']:7.1f} steps/s  ({rec['ms_per_step']:.2f} ms/step, "

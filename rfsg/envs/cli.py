@@ -23,6 +23,8 @@ def register(sub) -> None:
     g.add_argument("--seed", type=int, default=0)
     g.add_argument("--out", help="output .json.gz (default rfsg/data/episodes/<split>_<difficulty>.json.gz)")
     g.add_argument("--shipped", action="store_true", help="regenerate all shipped sets (val/test/test_unseen x easy/medium/hard)")
+    g.add_argument("--version", choices=("v0", "v1"), default="v0",
+                   help="benchmark: v1 scenes, and goals checked by rendering them (shipped under rfsg/data/episodes/v1)")
     g.set_defaults(func=_generate)
 
     x = esub.add_parser("export", help="write episode sets in habitat's split layout ({split}/{split}.json.gz + content/)",
@@ -48,8 +50,10 @@ def register_bench(bench_sub) -> None:
     b.add_argument("--steps", type=int, default=1000)
     b.add_argument("--resolutions", type=int, nargs="+", default=[64, 128])
     b.add_argument("--num-envs", type=int, nargs="+", default=[1, 2, 4])
+    b.add_argument("--versions", action="store_true",
+                   help="first compare v0, v1 (MSAA 4 and 1) and MiniWorld-FourRooms-v0 at 128 px, single process, side by side")
     b.set_defaults(func=lambda a: __import__("rfsg.envs.bench", fromlist=["run"]).run(
-        a.resolutions, a.num_envs, a.steps, a.json) and 0)
+        a.resolutions, a.num_envs, a.steps, a.json, a.versions) and 0)
 
 
 def _generate(args) -> int:
@@ -57,10 +61,16 @@ def _generate(args) -> int:
     from rfsg.envs.scenes import check_split
 
     jobs = SHIPPED if args.shipped else [(args.split, args.difficulty, args.count)]
+    checker = None
+    if args.version == "v1":  # v1's goal rule renders the goal view (128 px, as the shipped sets)
+        from rfsg.envs.imagenav import ImageNavEnv
+
+        checker = ImageNavEnv(version="v1", resolution=128).goal_checker
+    folder = EPISODE_DIR / "v1" if args.version == "v1" else EPISODE_DIR
     for split, difficulty, count in jobs:
         check_split(split)
-        eps = generate_episodes(split, args.seed, count, difficulty)
-        out = args.out if (args.out and not args.shipped) else EPISODE_DIR / f"{split}_{difficulty or 'all'}.json.gz"
+        eps = generate_episodes(split, args.seed, count, difficulty, version=args.version, goal_ok_for=checker)
+        out = args.out if (args.out and not args.shipped) else folder / f"{split}_{difficulty or 'all'}.json.gz"
         save_episodes(eps, out)
         print(f"{out}: {len(eps)} episodes in {len({e.scene_id for e in eps})} scenes")
     return 0

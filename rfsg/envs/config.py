@@ -13,6 +13,9 @@ from rfsg.errors import ConfigError
 class EnvConfig:
     backend: Literal["miniworld", "habitat"] = "miniworld"
     """Simulator: the embedded MiniWorld apartments, or habitat-lab (Gibson/HM3D, see docs/habitat.md)."""
+    version: Literal["v0", "v1"] = "v0"
+    """MiniWorld benchmark: v0 (``rfsg/ImageNav-v0``) or v1 (``-v1``: per-room looks, paintings, furniture,
+    goals that show a landmark; docs/envs.md). Picks the scenes and the shipped episode sets."""
     split: str = "train"
     """Scene split: train, val, test or test_unseen (held-out textures, larger layouts)."""
     resolution: int = 128
@@ -76,6 +79,11 @@ class EnvConfig:
     """Collision radius of the agent (m)."""
     camera_height: float = 1.25
     """Camera height above the floor (m), as Habitat's RGB sensor."""
+    goal_min_landmark: float = 0.01
+    """v1: a sampled goal view must show a painting or object covering at least this share of the image."""
+    msaa: int = 0
+    """Samples per pixel of the colour target: 1 (none), 2 or 4; 0 takes the version's own, 4 for v0 (as
+    always) and 1 for v1 (4x MSAA cost v1 a third of its speed; docs/envs.md, Throughput)."""
     goal_view_min_depth: float = 1.5
     """A goal heading is kept only if the median free distance across its view is at least this (m): no wall-facing goals."""
     geodesic_cell_size: float = 0.1
@@ -88,6 +96,10 @@ class EnvConfig:
 
         if self.backend == "miniworld" and self.split not in SPLITS:
             raise ConfigError(f"unknown split 'env.split={self.split}'. Valid splits: {', '.join(SPLITS)}")
+        if self.version not in ("v0", "v1"):
+            raise ConfigError(f"unknown benchmark 'env.version={self.version}'. Valid versions: v0, v1")
+        if self.msaa not in (0, 1, 2, 4):
+            raise ConfigError(f"env.msaa must be 0 (the version's default), 1, 2 or 4 (llvmpipe's limit), got {self.msaa}")
         if self.resolution < 16:
             raise ConfigError(f"env.resolution must be >= 16, got {self.resolution}")
         if not 2 <= self.min_rooms <= self.max_rooms <= 8:

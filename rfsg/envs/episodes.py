@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from rfsg.envs.geodesic import DistanceField, FreeSpace
-from rfsg.envs.scenes import SPLIT_SIZE, SPLITS, Scene, check_split, make_scene, num_rooms
+from rfsg.envs.scenes import SPLIT_SIZE, SPLITS, Scene, check_split, num_rooms, scene_of
 
 DIFFICULTIES = {"easy": (1.5, 3.0), "medium": (3.0, 5.0), "hard": (5.0, 10.0)}
 EPISODE_KEYS = ("episode_id", "scene_id", "start_position", "start_rotation", "goals", "info")
@@ -125,8 +125,13 @@ EPISODE_DIR = Path(__file__).resolve().parent.parent / "data" / "episodes"
 
 
 def shipped_episode_sets() -> list[str]:
-    """Names like ``test_easy`` of the episode files shipped in rfsg/data/episodes."""
-    return sorted(p.name[: -len(".json.gz")] for p in EPISODE_DIR.glob("*.json.gz"))
+    """Names like ``test_easy`` (v0) and ``v1/test_easy`` (v1) of the episode files shipped in rfsg/data/episodes."""
+    return sorted(p.relative_to(EPISODE_DIR).as_posix()[: -len(".json.gz")] for p in EPISODE_DIR.rglob("*.json.gz"))
+
+
+def shipped_set_name(version: str, split: str, difficulty: str) -> str:
+    """``test_easy`` for v0, ``v1/test_easy`` for v1."""
+    return f"{split}_{difficulty}" if version == "v0" else f"{version}/{split}_{difficulty}"
 
 
 def episode_set_path(name: str) -> Path:
@@ -167,8 +172,11 @@ def view_depths(scene: Scene, x: float, z: float, direction: float, hfov_deg: fl
 
 def sample_episode(scene: Scene, space: FreeSpace, rng: np.random.Generator, episode_id: str, *,
                    min_distance: float, max_distance: float, hfov: float, min_view_depth: float,
-                   tries: int = 30) -> tuple[Episode, DistanceField] | None:
-    """Draw a goal pose that looks into the room and a start reachable from it within the distance range."""
+                   tries: int = 30, goal_ok=None) -> tuple[Episode, DistanceField] | None:
+    """Draw a goal pose that looks into the room and a start reachable from it within the distance range.
+
+    ``goal_ok(x, z, heading) -> bool`` (v1's informative-goal rule) must also accept the goal heading;
+    the headings that see far enough are tried in random order, and a cell with none is redrawn."""
     free = space.centres[space.free]
     for _ in range(tries):
         gx, gz = free[int(rng.integers(len(free)))]
@@ -177,7 +185,12 @@ def sample_episode(scene: Scene, space: FreeSpace, rng: np.random.Generator, epi
         ok = [h for h in headings if np.median(view_depths(scene, gx, gz, h, hfov)) >= min_view_depth]
         if not ok:
             continue
-        goal_dir = ok[int(rng.integers(len(ok)))]
+        if goal_ok is None:
+            goal_dir = ok[int(rng.integers(len(ok)))]
+        else:
+            goal_dir = next((ok[k] for k in rng.permutation(len(ok)) if goal_ok(gx, gz, ok[k])), None)
+            if goal_dir is None:
+                continue
         field_ = space.distance_field(gx, gz)
         starts = field_.cells_within(min_distance, max_distance)
         if len(starts) == 0:
@@ -212,10 +225,13 @@ def scene_indices(split: str, num_scenes: int, min_rooms: int, max_rooms: int) -
 
 def generate_episodes(split: str, seed: int, count: int, difficulty: str | None = None, *, agent_radius: float = 0.2,
                       hfov: float = 90.0, min_view_depth: float = 1.5, cell_size: float = 0.1,
-                      min_rooms: int = 2, max_rooms: int = 8) -> list[Episode]:
+                      min_rooms: int = 2, max_rooms: int = 8, version: str = "v0",
+                      goal_ok_for=None) -> list[Episode]:
     """``count`` episodes of ``split`` (one difficulty bin, or 1.5-10 m), a pure function of the arguments.
 
-    Episodes are ordered by scene so that playing them in order rebuilds each scene once."""
+    Episodes are ordered by scene so that playing them in order rebuilds each scene once. ``version``
+    v1 draws v1 scenes (ids ``v1_<split>_...``); ``goal_ok_for(scene)`` returns that scene's goal
+    rule for ``sample_episode`` (``ImageNavEnv.goal_checker`` renders it)."""
     check_split(split)
     if difficulty is not None and difficulty not in DIFFICULTIES:
         raise ValueError(f"unknown difficulty '{difficulty}'. Valid: {', '.join(DIFFICULTIES)}")
@@ -228,10 +244,12 @@ def generate_episodes(split: str, seed: int, count: int, difficulty: str | None 
     for k, index in enumerate(picks):
         while True:
             if cache is None or cache[0] != index:
-                scene = make_scene(split, index)
+                scene = scene_of(version, split, index)
                 cache = (index, scene, FreeSpace(scene, agent_radius, cell_size))
-            got = sample_episode(cache[1], cache[2], rng, f"{split}_{difficulty or 'all'}_{k:04d}",
-                                 min_distance=lo, max_distance=hi, hfov=hfov, min_view_depth=min_view_depth)
+            prefix = "v1_" if version == "v1" else ""
+            got = sample_episode(cache[1], cache[2], rng, f"{prefix}{split}_{difficulty or 'all'}_{k:04d}",
+                                 min_distance=lo, max_distance=hi, hfov=hfov, min_view_depth=min_view_depth,
+                                 goal_ok=goal_ok_for(cache[1]) if goal_ok_for else None)
             if got is not None:
                 episodes.append(got[0])
                 break

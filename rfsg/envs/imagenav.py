@@ -1,4 +1,7 @@
-"""``rfsg/ImageNav-v0``: Habitat-style image-goal navigation in procedural MiniWorld apartments.
+"""``rfsg/ImageNav-v0`` and ``-v1``: Habitat-style image-goal navigation in procedural MiniWorld apartments.
+
+``env.version`` picks the benchmark: v0's apartments, or v1's furnished ones with per-room looks and
+paintings (``rfsg.envs.scenes_v1``), whose sampled goals must show a landmark (``goal_informative``).
 
 Observations: ``rgb`` and ``imagegoal`` (uint8 H x W x 3), ``detections`` (float32 K x 6) and
 ``num_detections`` (int64 (1,)), and the goal view's ``imagegoal_detections`` /
@@ -29,10 +32,11 @@ from rfsg.envs.detections import apply_noise, boxes_from_ids, pack
 from rfsg.envs.episodes import Episode, episode_set_path, load_episodes, sample_episode, scene_indices
 from rfsg.envs.geodesic import FreeSpace
 from rfsg.envs.supervision import goal_relative
-from rfsg.envs.scenes import CLASSES, DOOR_HEIGHT, WALL_HEIGHT, Scene, get_scene, make_scene
+from rfsg.envs.scenes import CLASSES, CLASSES_V1, DOOR_HEIGHT, WALL_HEIGHT, Scene, get_scene, scene_of
 
 import_miniworld()
-from miniworld.entity import Agent, Box, MeshEnt  # noqa: E402
+from miniworld.entity import Agent, Box, ImageFrame, MeshEnt  # noqa: E402
+from miniworld.opengl import Texture  # noqa: E402
 from pyglet import gl  # noqa: E402
 from miniworld.miniworld import MiniWorldEnv  # noqa: E402
 from miniworld.params import DEFAULT_PARAMS  # noqa: E402
@@ -59,6 +63,13 @@ class _TextureVariants:
 
 def _base(stem: str) -> str:
     return stem.rsplit("_", 1)[0]
+
+
+def _texture_file(name: str) -> str:
+    """The PNG of a texture named without a variant suffix (v1's ``portraits/<stem>``)."""
+    from miniworld.utils import get_file_path
+
+    return get_file_path("textures", name, "png")
 
 
 def make_config(config: EnvConfig | None = None, **overrides) -> EnvConfig:
@@ -110,7 +121,7 @@ class ImageNavEnv(MiniWorldEnv):
             with contextlib.redirect_stdout(io.StringIO()):
                 super().__init__(max_episode_steps=cfg.max_steps, obs_width=8, obs_height=8, window_width=8,
                                  window_height=8, params=params, domain_rand=False, render_mode=render_mode)
-            self.obs_fb = Framebuffer(cfg.resolution, cfg.resolution, samples=4)
+            self.obs_fb = Framebuffer(cfg.resolution, cfg.resolution, samples=cfg.msaa or (1 if cfg.version == "v1" else 4))
         except Exception as e:  # the GL context is made here: name the packages if that is what failed
             err = renderer_error(e)
             if err is None:
@@ -119,7 +130,8 @@ class ImageNavEnv(MiniWorldEnv):
         self._in_init = False
         self.action_space = spaces.Discrete(cfg.num_actions)
         img = spaces.Box(0, 255, (cfg.resolution, cfg.resolution, 3), np.uint8)
-        det = spaces.Box(0.0, np.tile(np.array([1, 1, 1, 1, 1, len(CLASSES) - 1], np.float32), (cfg.max_detections, 1)),
+        self.classes = CLASSES_V1 if cfg.version == "v1" else CLASSES
+        det = spaces.Box(0.0, np.tile(np.array([1, 1, 1, 1, 1, len(self.classes) - 1], np.float32), (cfg.max_detections, 1)),
                          (cfg.max_detections, 6), np.float32)
         count = spaces.Box(0, cfg.max_detections, (1,), np.int64)
         self.observation_space = spaces.Dict({
@@ -156,6 +168,11 @@ class ImageNavEnv(MiniWorldEnv):
             self.place_entity(ent, pos=np.array([o.x, 0.0, o.z]), dir=o.dir)
             ent.randomize(self.params, None)
             self._objects.append((ent, o.class_id))
+        for p in scene.paintings:  # static, so they join the display list; radius 0: they never collide
+            Texture.tex_paths.setdefault(p.texture, [_texture_file(p.texture)])
+            ent = ImageFrame(pos=np.array([p.x, p.y, p.z]), dir=p.dir, tex_name=p.texture, width=p.width)
+            self.entities.append(ent)
+            self._objects.append((ent, p.class_id))
         self._class_ids = np.array([c for _, c in self._objects], np.float64)
         self.params.sample_many(None, self, ["sky_color", "light_pos", "light_color", "light_ambient"])
         min_x, max_x, min_z, max_z = scene.bounds
@@ -188,12 +205,13 @@ class ImageNavEnv(MiniWorldEnv):
         for _ in range(100):
             if self._scene_left <= 0 or self._scene is None:
                 index = self._scene_pool[int(self.np_random.integers(len(self._scene_pool)))]
-                self._load_scene(make_scene(cfg.split, index))
+                self._load_scene(scene_of(cfg.version, cfg.split, index))
                 self._scene_left = cfg.scene_repeat
             self._scene_left -= 1
             got = sample_episode(self._scene, self._space, self.np_random, f"{self._scene.scene_id}_{self._cursor}",
                                  min_distance=cfg.min_goal_distance, max_distance=cfg.max_goal_distance,
-                                 hfov=cfg.hfov, min_view_depth=cfg.goal_view_min_depth)
+                                 hfov=cfg.hfov, min_view_depth=cfg.goal_view_min_depth,
+                                 goal_ok=self.goal_informative if cfg.version == "v1" else None)
             if got is not None:
                 self._cursor += 1
                 return got
@@ -213,6 +231,9 @@ class ImageNavEnv(MiniWorldEnv):
             self._cursor, self._scene_left = 0, 0
             self._noise_rng = np.random.default_rng(self.np_random.integers(2**63))
         ep, field_ = self._next_episode(options or {})
+        if ep.scene_id.startswith("v1/") != (self.cfg.version == "v1"):
+            raise ValueError(f"episode {ep.episode_id} is in scene {ep.scene_id!r}, not a {self.cfg.version} scene: "
+                             f"play it with env.version={'v1' if ep.scene_id.startswith('v1/') else 'v0'}")
         if self._scene is None or self._scene.scene_id != ep.scene_id:
             self._load_scene(get_scene(ep.scene_id))
         self.episode = ep
@@ -350,6 +371,26 @@ class ImageNavEnv(MiniWorldEnv):
         gl.gluLookAt(*self.agent.cam_pos, *(self.agent.cam_pos + self.agent.cam_dir), 0, 1.0, 0.0)
         gl.glCallList(1)
         return fb.resolve()
+
+    def view_instance_pixels(self, x: float, z: float, direction: float) -> np.ndarray:
+        """Visible pixels of each object and painting (``self._objects`` order) from pose (x, z, direction);
+        the agent's pose is restored."""
+        pos, heading = self.agent.pos, self.agent.dir
+        self.agent.pos, self.agent.dir = np.array([x, 0.0, z]), direction
+        self.render_obs()
+        self.agent.pos, self.agent.dir = pos, heading
+        return np.bincount(self.obs_fb.read_ids().ravel(), minlength=len(self._objects) + 1)[1:len(self._objects) + 1]
+
+    def goal_informative(self, x: float, z: float, direction: float) -> bool:
+        """v1's goal rule: some painting or object covers at least ``goal_min_landmark`` of the view."""
+        px = self.view_instance_pixels(x, z, direction)
+        return bool(len(px)) and px.max() >= self.cfg.goal_min_landmark * self.cfg.resolution ** 2
+
+    def goal_checker(self, scene: Scene):
+        """``goal_informative`` on ``scene`` (loaded now), for ``generate_episodes(goal_ok_for=...)``."""
+        if self._scene is not scene:
+            self._load_scene(scene)
+        return self.goal_informative
 
     def ground_truth_boxes(self, render: bool = True) -> np.ndarray:
         """Ground-truth rows (x1, y1, x2, y2, 1.0, class_id, pixels) of the current view, largest first,

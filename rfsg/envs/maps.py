@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageDraw
 
-from rfsg.envs.scenes import CLASSES, Scene, get_scene
+from rfsg.envs.scenes import CLASSES_V1, Scene, get_scene
 
 MARGIN = 0.5  # metres around the floor plan
 FLOOR = (235, 232, 222)
@@ -23,10 +23,10 @@ START = (40, 90, 220)
 GOAL = (30, 160, 60)
 PATH = (220, 120, 20)
 AGENT = (210, 30, 30)
-# One colour per class, in CLASSES order.
+# One colour per class, in CLASSES_V1 order (v0's classes, then v1's painting).
 CLASS_COLORS = ((150, 110, 70), (120, 80, 40), (80, 100, 120), (240, 130, 30), (240, 210, 40), (220, 60, 60),
-                (170, 60, 200), (60, 180, 200), (200, 170, 60), (70, 140, 230), (160, 160, 160))
-assert len(CLASS_COLORS) == len(CLASSES)
+                (170, 60, 200), (60, 180, 200), (200, 170, 60), (70, 140, 230), (160, 160, 160), (200, 40, 120))
+assert len(CLASS_COLORS) == len(CLASSES_V1)
 
 
 def to_pixels(scene: Scene, scale: float, xz) -> np.ndarray:

@@ -37,6 +37,10 @@ TEXTURES = tuple(sorted(set(WALL_TEXTURES + FLOOR_TEXTURES + CEIL_TEXTURES + HEL
 
 # Object classes; the class id in the detections observation is the index in this tuple.
 CLASSES = ("office_chair", "office_desk", "barrel", "cone", "duckie", "medkit", "potion", "keycard", "key", "ball", "box")
+# rfsg/ImageNav-v1 adds framed paintings as class 11 (v0's scenes have none).
+CLASSES_V1 = CLASSES + ("painting",)
+PAINTING_CLASS = CLASSES_V1.index("painting")
+VERSIONS = ("v0", "v1")
 COLORS = ("blue", "green", "grey", "purple", "red", "yellow")
 # (min height, max height) in metres.
 CLASS_HEIGHT = {
@@ -127,6 +131,24 @@ class SceneObject:
 
 
 @dataclass(frozen=True)
+class Painting:
+    """A framed picture (MiniWorld ``ImageFrame``) centred at (x, y, z) on a wall, facing ``dir`` into room ``room``."""
+
+    texture: str
+    x: float
+    y: float
+    z: float
+    dir: float
+    width: float
+    height: float
+    room: int
+
+    @property
+    def class_id(self) -> int:
+        return PAINTING_CLASS
+
+
+@dataclass(frozen=True)
 class Scene:
     scene_id: str
     split: str
@@ -134,6 +156,12 @@ class Scene:
     rooms: tuple[Room, ...]
     doors: tuple[Door, ...]
     objects: tuple[SceneObject, ...]
+    paintings: tuple[Painting, ...] = ()
+
+    @property
+    def version(self) -> str:
+        """The benchmark version: "v1" for ``v1/<split>/<index>`` scenes, else "v0"."""
+        return "v1" if self.scene_id.startswith("v1/") else "v0"
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
@@ -199,18 +227,36 @@ def num_rooms(split: str, index: int) -> int:
 
 
 def parse_scene_id(scene_id: str) -> tuple[str, int]:
-    """``"test/17"`` -> ("test", 17)."""
+    """``"test/17"`` -> ("test", 17); a v1 id ``"v1/test/17"`` gives the same (see ``scene_version``)."""
     try:
-        split, index = scene_id.rsplit("/", 1)
+        split, index = scene_id.removeprefix("v1/").rsplit("/", 1)
         index = int(index)
     except ValueError:
-        raise ValueError(f"scene id must look like '<split>/<index>', e.g. 'test/17'; got {scene_id!r}") from None
+        raise ValueError(f"scene id must look like '<split>/<index>' (v0) or 'v1/<split>/<index>', e.g. 'test/17'; "
+                         f"got {scene_id!r}") from None
     check_split(split)
     return split, index
 
 
+def scene_version(scene_id: str) -> str:
+    return "v1" if scene_id.startswith("v1/") else "v0"
+
+
 def get_scene(scene_id: str) -> Scene:
-    return make_scene(*parse_scene_id(scene_id))
+    return scene_of(scene_version(scene_id), *parse_scene_id(scene_id))
+
+
+def scene_of(version: str, split: str, index: int) -> Scene:
+    """Scene ``index`` of ``split`` in benchmark ``version`` (v0: ``make_scene``; v1: ``scenes_v1``)."""
+    if version == "v1":
+        from rfsg.envs.scenes_v1 import make_scene_v1
+
+        return make_scene_v1(split, index)
+    if version != "v0":
+        from rfsg.config import ConfigError
+
+        raise ConfigError(f"unknown benchmark version '{version}'. Valid versions: {', '.join(VERSIONS)}")
+    return make_scene(split, index)
 
 
 @lru_cache(maxsize=64)

@@ -48,6 +48,8 @@ def register(sub) -> None:
     d.add_argument("--num-envs", type=int, default=2)
     d.add_argument("--out", default="outputs/demo")
     d.add_argument("--checkpoint", default=None, help=f"default: {DEMO_CHECKPOINT} inside the package")
+    d.add_argument("--version", choices=("v0", "v1"), default=None,
+                   help="benchmark (rfsg/ImageNav-v0 or -v1) and its shipped test episodes; default: the config's env.version")
     d.set_defaults(func=_demo)
 
 

@@ -44,6 +44,8 @@ def run_demo(args) -> int:
         print(f"rfsg demo: no trained checkpoint shipped yet ({ckpt} is absent).\n"
               f"Showing the two reference agents instead: the oracle (shortest-path follower, the upper "
               f"bound) and the random agent (the lower bound). These are not learned results.")
+    if args.version:
+        cfg = dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, version=args.version))
     cfg = dataclasses.replace(cfg, device="cpu", eval=dataclasses.replace(
         cfg.eval, split="test", difficulty="all", episodes=args.episodes, num_envs=args.num_envs,
         video=False, maps=False, max_videos=1))

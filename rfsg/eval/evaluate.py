@@ -88,7 +88,7 @@ def settings_of(cfg: Config) -> dict:
 def select_episodes(cfg: Config) -> list:
     """The fixed episodes of ``eval.split`` for ``eval.difficulty``, the first ``eval.episodes`` of
     each difficulty, in file order."""
-    from rfsg.envs.episodes import episode_set_path, load_episodes
+    from rfsg.envs.episodes import episode_set_path, load_episodes, shipped_set_name
 
     if cfg.env.backend == "habitat":  # Gibson/HM3D episode files (docs/habitat.md)
         from rfsg.envs.habitat.factory import eval_episodes
@@ -99,7 +99,7 @@ def select_episodes(cfg: Config) -> list:
         return _episodes_of_file(cfg.eval.episodes_file, wanted, cfg.eval.episodes)
     chosen = []
     for d in wanted:
-        of_d = load_episodes(episode_set_path(f"{cfg.eval.split}_{d}"))
+        of_d = load_episodes(episode_set_path(shipped_set_name(cfg.env.version, cfg.eval.split, d)))
         chosen += of_d if cfg.eval.episodes is None else of_d[: cfg.eval.episodes]
     return chosen
 
@@ -154,7 +154,7 @@ def evaluate(cfg: Config, policy=None, *, checkpoint: str | None = None, out: st
     and the per-episode runs (``rfsg.eval.runner.EpisodeRun``). ``envs`` (from
     :func:`make_eval_envs` over the same ``episodes``) is reused instead of starting new processes."""
     from rfsg.config import resolve_device
-    from rfsg.envs.scenes import CLASSES
+    from rfsg.envs.scenes import CLASSES_V1 as CLASSES  # v0's classes plus v1's painting
     from rfsg.eval.agents import make_agent
     from rfsg.eval.recording import EpisodeRecorder, write_path_grid
     from rfsg.eval.runner import run_episodes

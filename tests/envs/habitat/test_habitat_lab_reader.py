@@ -43,7 +43,13 @@ from omegaconf import OmegaConf  # noqa: E402
 pytestmark = pytest.mark.habitat_lab
 
 REPO = Path(__file__).resolve().parents[3]
-SHIPPED = sorted((REPO / "rfsg" / "data" / "episodes").glob("*.json.gz"))
+EPISODES = REPO / "rfsg" / "data" / "episodes"
+SHIPPED = sorted(EPISODES.glob("*.json.gz")) + sorted(EPISODES.glob("v1/*.json.gz"))  # v0's sets, then v1's
+
+
+def set_name(path: Path) -> str:
+    """``test_easy`` (v0) or ``v1/test_easy``, as rfsg.envs.episodes.shipped_episode_sets names them."""
+    return path.relative_to(EPISODES).as_posix()[: -len(".json.gz")]
 MAIN_PYTHON = os.environ.get("RFSG_MAIN_PYTHON")
 needs_rfsg = pytest.mark.skipif(not MAIN_PYTHON, reason="set RFSG_MAIN_PYTHON to the main venv's python (make test does)")
 
@@ -70,10 +76,10 @@ def test_only_the_habitat_sim_binary_modules_are_stand_ins():
 
 
 def test_every_shipped_set_is_here():
-    assert len(SHIPPED) == 9, [p.name for p in SHIPPED]
+    assert len(SHIPPED) == 18, [set_name(p) for p in SHIPPED]
 
 
-@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
+@pytest.mark.parametrize("path", SHIPPED, ids=set_name)
 def test_habitat_lab_loads_the_shipped_file_unchanged(path):
     with gzip.open(path, "rt") as f:
         text = f.read()
@@ -114,12 +120,12 @@ def test_habitat_headings_are_the_miniworld_headings():
         "import json; from rfsg.envs.episodes import episode_set_path, load_episodes, shipped_episode_sets; "
         "print(json.dumps({n: [[e.start_dir, e.goal_dir] for e in load_episodes(episode_set_path(n))] "
         "for n in shipped_episode_sets()}))")))
-    assert sorted(headings) == sorted(p.name[: -len(".json.gz")] for p in SHIPPED)
+    assert sorted(headings) == sorted(set_name(p) for p in SHIPPED)
     worst = 0.0
     for path in SHIPPED:
         with gzip.open(path, "rt") as f:
             episodes = habitat_read(f.read()).episodes
-        for e, (start_dir, goal_dir) in zip(episodes, headings[path.name[: -len(".json.gz")]], strict=True):
+        for e, (start_dir, goal_dir) in zip(episodes, headings[set_name(path)], strict=True):
             for rotation, d in ((e.start_rotation, start_dir), (e.info["goal_rotation"], goal_dir)):
                 # MiniWorld's dir_vec for heading d is (cos d, 0, -sin d)
                 worst = max(worst, float(np.abs(forward(rotation) - [math.cos(d), 0.0, -math.sin(d)]).max()))

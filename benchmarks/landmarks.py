@@ -1,0 +1,140 @@
+"""Landmarks: how much of a goal picture can be seen from elsewhere, v0 against v1 (no learning).
+
+On the 150 shipped ``test`` goals of each version (128 px, the stencil instance ids of the renderer):
+
+1. **Goal views**: share with no object or painting (>= 2 px), median number of instances, median
+   pixel share of instances, share passing v1's informative-goal rule (an instance >= 1% of the image).
+2. **Landmarks**: per goal, ``--frames`` (200) random reachable poses in the goal's room and the rooms
+   joined to it by a doorway, at least 2 m from the goal, random heading; the share of frames that
+   see at least one instance (>= 2 px) that the goal image also shows. Mean over goals.
+3. **Thumbnail retrieval**: for every third goal (50), 20 frames within 1 m and 45 degrees of the goal
+   pose and 200 random reachable frames of the apartment; the goal's nearest neighbour among them by
+   L2 distance on 16 x 16 grey thumbnails must be one of the 20 (or any frame meeting that rule).
+
+usage: python benchmarks/landmarks.py [--frames 200] [--json outputs/landmarks.json] [--docs]
+  --docs  write the table into docs/envs.md between <!-- landmarks --> and <!-- /landmarks -->
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import re
+import time
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+REPO = Path(__file__).resolve().parent.parent
+SNIPPET = re.compile(r"(<!-- landmarks -->)(.*?)(<!-- /landmarks -->)", re.S)
+
+
+def thumb(rgb: np.ndarray) -> np.ndarray:
+    grey = Image.fromarray(rgb).convert("L").resize((16, 16), Image.Resampling.BOX)
+    return np.asarray(grey, np.float32).ravel()
+
+
+def render(env, x, z, d):
+    env.agent.pos, env.agent.dir = np.array([x, 0.0, z]), d
+    rgb = env.render_obs()
+    px = np.bincount(env.obs_fb.read_ids().ravel(), minlength=len(env._objects) + 1)[1:len(env._objects) + 1]
+    return rgb, px
+
+
+def measure(version: str, frames: int, seed: int = 0) -> dict:
+    from rfsg.envs.episodes import episode_set_path, load_episodes, shipped_set_name
+    from rfsg.envs.imagenav import ImageNavEnv
+
+    env = ImageNavEnv(split="test", resolution=128, version=version)
+    rng = np.random.default_rng(seed)
+    area = 128 * 128
+    eps = [e for d in ("easy", "medium", "hard") for e in load_episodes(episode_set_path(shipped_set_name(version, "test", d)))]
+    counts, shares, informative, landmark, retrieved, retrieved_blank = [], [], [], [], [], []
+    for k, ep in enumerate(eps):
+        env.reset(options={"episode": ep})
+        scene, field = env.scene, env.distance_field
+        gx, gz = ep.goal_xz
+        goal_rgb, goal_px = render(env, gx, gz, ep.goal_dir)
+        shown = goal_px >= 2
+        counts.append(int(shown.sum()))
+        shares.append(float(goal_px.sum() / area))
+        informative.append(bool(goal_px.max(initial=0) >= 0.01 * area))
+        reach = field.space.centres[np.isfinite(field.dist)]
+        room = scene.room_index(gx, gz)
+        near_rooms = {room} | {d.b for d in scene.doors if d.a == room} | {d.a for d in scene.doors if d.b == room}
+        rooms_of = np.array([scene.room_index(x, z) for x, z in reach])
+        far = np.hypot(reach[:, 0] - gx, reach[:, 1] - gz) >= 2.0
+        pool = reach[np.isin(rooms_of, list(near_rooms)) & far]
+        hits = 0
+        for i in rng.integers(len(pool), size=frames):
+            _, px = render(env, *pool[i], rng.uniform(-math.pi, math.pi))
+            hits += bool(np.any((px >= 2) & shown))
+        landmark.append(hits / frames)
+        if k % 3 == 0:  # thumbnail nearest neighbour on 50 goals
+            g = thumb(goal_rgb)
+            close = reach[np.hypot(reach[:, 0] - gx, reach[:, 1] - gz) <= 1.0]
+            poses = [(*close[rng.integers(len(close))], ep.goal_dir + rng.uniform(-math.pi / 4, math.pi / 4)) for _ in range(20)]
+            poses += [(*reach[rng.integers(len(reach))], rng.uniform(-math.pi, math.pi)) for _ in range(200)]
+            dist = [np.linalg.norm(thumb(render(env, x, z, d)[0]) - g) for x, z, d in poses]
+            x, z, d = poses[int(np.argmin(dist))]
+            err = abs((d - ep.goal_dir + math.pi) % (2 * math.pi) - math.pi)
+            ok = math.hypot(x - gx, z - gz) <= 1.0 and err <= math.pi / 4
+            retrieved.append(ok)
+            if not shown.any():
+                retrieved_blank.append(ok)
+    env.close()
+    return {"version": version, "goals": len(eps), "frames_per_goal": frames,
+            "no_object": float(np.mean(np.array(counts) == 0)), "median_objects": float(np.median(counts)),
+            "median_share": float(np.median(shares)), "informative": float(np.mean(informative)),
+            "landmark_frames": float(np.mean(landmark)), "landmark_goals_none": float(np.mean(np.array(landmark) == 0)),
+            "retrieval": [int(sum(retrieved)), len(retrieved)], "retrieval_no_object": [int(sum(retrieved_blank)), len(retrieved_blank)]}
+
+
+def table(rows: list[dict], meta: str) -> str:
+    fmt = {"no_object": lambda r: f"{100 * r['no_object']:.1f}%", "median_objects": lambda r: f"{r['median_objects']:g}",
+           "median_share": lambda r: f"{100 * r['median_share']:.1f}%", "informative": lambda r: f"{100 * r['informative']:.1f}%",
+           "landmark_frames": lambda r: f"{100 * r['landmark_frames']:.1f}%",
+           "landmark_goals_none": lambda r: f"{100 * r['landmark_goals_none']:.1f}%",
+           "retrieval": lambda r: "{}/{}".format(*r["retrieval"]),
+           "retrieval_no_object": lambda r: "{}/{}".format(*r["retrieval_no_object"])}
+    names = {"no_object": "goal views with no object or painting", "median_objects": "median instances in a goal view",
+             "median_share": "median pixel share of objects and paintings", "informative": "goal views passing the 1% rule",
+             "landmark_frames": "frames (goal room + rooms through a door, >= 2 m) that see an instance of the goal view",
+             "landmark_goals_none": "goals that no such frame ties to (0 of the frames)",
+             "retrieval": "thumbnail NN retrieval (within 1 m, 45 deg)", "retrieval_no_object": "  of those, goals showing no object"}
+    lines = ["", f"| on the 150 shipped `test` goals, 128 px | {' | '.join(r['version'] for r in rows)} |",
+             "|---|" + "---|" * len(rows)]
+    lines += [f"| {names[k]} | {' | '.join(fmt[k](r) for r in rows)} |" for k in names]
+    return "\n".join(lines + ["", meta, ""])
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--frames", type=int, default=200)
+    ap.add_argument("--json", default=None)
+    ap.add_argument("--docs", action="store_true")
+    args = ap.parse_args(argv)
+    t0 = time.time()
+    rows = [measure(v, args.frames) for v in ("v0", "v1")]
+    meta = (f"*Written by `benchmarks/landmarks.py` ({args.frames} frames per goal, seed 0, "
+            f"{time.time() - t0:.0f} s at load {os.getloadavg()[0]:.1f}).*")
+    text = table(rows, meta)
+    print(text)
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(rows, indent=1))
+    if args.docs:
+        doc = REPO / "docs" / "envs.md"
+        src = doc.read_text()
+        if not SNIPPET.search(src):
+            raise SystemExit("docs/envs.md has no <!-- landmarks --> ... <!-- /landmarks --> snippet")
+        doc.write_text(SNIPPET.sub(lambda m: m.group(1) + text + m.group(3), src))
+        print(f"wrote {doc}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
