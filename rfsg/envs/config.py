@@ -53,6 +53,9 @@ class EnvConfig:
     shortest-path expert's action for the returned observation) and ``goal_relative`` (see
     ``rfsg.envs.supervision``). Set by the trainer for ``train.algo=il`` and the supervision head;
     the policy never reads them."""
+    expert_stop_distance: float = 0.0
+    """The expert of ``expert_action`` calls STOP closer than this to the goal (m); 0 = half the
+    success distance (rfsg.envs.imagenav.ImageNavEnv.oracle_action's default)."""
     det_min_pixels: int = 2
     """Objects covering fewer pixels of the observation than this are not detected."""
     det_box_jitter: float = 0.0

@@ -299,7 +299,7 @@ class ImageNavEnv(MiniWorldEnv):
     def _supervise(self, info: dict) -> dict:
         """``info`` plus the privileged signals of rfsg.envs.supervision, with ``env.supervision``."""
         if self.cfg.supervision:
-            info["expert_action"] = self.oracle_action()
+            info["expert_action"] = self.oracle_action(self.cfg.expert_stop_distance or None)
             info["goal_relative"] = goal_relative((self.agent.pos[0], self.agent.pos[2]), self.agent.dir,
                                                   self.episode.goal_xz, self._goal_dir, self._distance,
                                                   self.cfg.success_distance)

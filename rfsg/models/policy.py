@@ -38,7 +38,7 @@ class RFSGPolicy(nn.Module):
         self.core = MaskedGRU(cfg.hidden_size + cfg.prev_action_dim, cfg.hidden_size, cfg.num_recurrent_layers)
         self.actor = nn.Linear(cfg.hidden_size, num_actions)
         self.critic = nn.Linear(cfg.hidden_size, 1)
-        self.supervision = GoalRelativeHead(cfg.hidden_size, cfg.hidden_size) if cfg.supervision else None
+        self.supervision = GoalRelativeHead(cfg.hidden_size) if cfg.supervision else None
         for head, gain in ((self.actor, 0.01), (self.critic, 1.0)):
             nn.init.orthogonal_(head.weight, gain=gain)
             nn.init.zeros_(head.bias)
@@ -88,7 +88,7 @@ class RFSGPolicy(nn.Module):
         result = {"logits": self.actor(out), "value": self.critic(out),
                   "aux_losses": {} if aux is None else {"distill": aux}}
         if self.supervision is not None:
-            result["supervision"] = self.supervision(visual.view(T, N, -1), out)
+            result["supervision"] = self.supervision(visual.view(T, N, -1))
         return result
 
     def evaluate_actions(self, obs, states, prev_actions, masks, actions):

@@ -1,13 +1,15 @@
 """The goal-relative supervision head: a training-only auxiliary task (an addition to the paper).
 
-From the fused visual embedding (the observation seen through the goal, before the GRU) and the GRU
-output, a small MLP predicts the simulator's ``goal_relative`` vector (``rfsg.envs.supervision``):
-the geodesic distance, the goal's position in the agent frame, the relative heading, and whether
-STOP would succeed now. The encoder is what learns slowly on a CPU budget, so the signal enters it
-directly as well as through the recurrent core: NRNS-style "how far, which way" supervision
-(Hahn et al. 2021) in the spirit of the auxiliary-task literature (Jaderberg et al. 2017; Ye et al. 2021).
+From the fused visual embedding alone (the observation seen through the goal, before the GRU), a
+small MLP predicts the simulator's ``goal_relative`` vector (``rfsg.envs.supervision``): the geodesic
+distance, the goal's position in the agent frame, the relative heading, and whether STOP would
+succeed now, a success classifier on (observation, goal) pairs. The encoder is what learns slowly on
+a CPU budget, and a head on the GRU output can be satisfied from the recurrent state (the step count
+predicts "close to the goal" well), so the signal enters the encoder only: NRNS-style "how far,
+which way" supervision (Hahn et al. 2021) in the spirit of the auxiliary-task literature
+(Jaderberg et al. 2017; Ye et al. 2021).
 
-The loss is a Huber loss on the regression targets, scaled to O(1) (metres / ``DISTANCE_SCALE``,
+The loss is a Huber loss (linear beyond 1) on the regression targets (metres / ``DISTANCE_SCALE``,
 cos and sin as they are), plus binary cross-entropy on the STOP-success bit. The deployed policy
 never reads the targets; the head only adds parameters that ``act`` does not use.
 """
@@ -20,19 +22,19 @@ from torch import nn
 
 from rfsg.envs.supervision import GOAL_RELATIVE
 
-DISTANCE_SCALE = 5.0
-"""Metres per unit of the distance and position targets (the benchmark's goals lie within 10 m)."""
+DISTANCE_SCALE = 1.0
+"""Metres per unit of the distance and position targets: errors of more than 1 m get a constant gradient."""
 
 
 class GoalRelativeHead(nn.Module):
-    def __init__(self, visual_dim: int, core_dim: int, hidden: int = 128):
+    def __init__(self, visual_dim: int, hidden: int = 128):
         super().__init__()
-        self.mlp = nn.Sequential(nn.Linear(visual_dim + core_dim, hidden), nn.ReLU(inplace=True),
+        self.mlp = nn.Sequential(nn.Linear(visual_dim, hidden), nn.ReLU(inplace=True),
                                  nn.Linear(hidden, len(GOAL_RELATIVE)))
 
-    def forward(self, visual: torch.Tensor, core: torch.Tensor) -> torch.Tensor:
+    def forward(self, visual: torch.Tensor) -> torch.Tensor:
         """-> (..., 6): [distance, forward, left] / DISTANCE_SCALE, cos, sin, STOP-success logit."""
-        return self.mlp(torch.cat([visual, core], dim=-1))
+        return self.mlp(visual)
 
 
 def supervision_loss(pred: torch.Tensor, target: torch.Tensor, valid: torch.Tensor) -> dict[str, torch.Tensor]:

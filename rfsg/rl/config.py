@@ -74,6 +74,10 @@ class ILConfig:
     about 1 / (fraction of inflection steps); with 30-degree turns that fraction is about 0.3."""
     label_smoothing: float = 0.0
     """Cross-entropy label smoothing."""
+    continue_after_wrong_stop: bool = True
+    """Where the policy's own action is STOP and the expert's is not, execute the expert's action
+    instead (the step is still trained on the expert's label): a premature STOP does not end the
+    episode, so the rollout keeps visiting the states beyond it. false = plain DAgger."""
     value_loss_coef: float = 0.5
     """Weight of the critic's regression on the GAE returns (0 leaves the critic untrained)."""
 

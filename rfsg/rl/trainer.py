@@ -24,6 +24,7 @@ import torch
 from torch import nn
 
 from rfsg.config import Config, ConfigError, config_to_dict, resolve_device, save_config
+from rfsg.envs.task import STOP
 from rfsg.models.fast import FastPolicy
 from rfsg.rl import checkpoint as ckpt_io
 from rfsg.rl.distributed import (DistInfo, StragglerCounter, all_gather_objects, barrier, init_distributed,
@@ -212,7 +213,10 @@ class Trainer:
             return action
         b = beta(self.cfg.il, self.counters["frames"])
         take = torch.as_tensor(np.random.random(action.shape[0]) < b, device=action.device).unsqueeze(-1)
-        return torch.where(take, self.storage.labels["expert_action"][self.storage.step], action)
+        expert = self.storage.labels["expert_action"][self.storage.step]
+        if self.cfg.il.continue_after_wrong_stop:
+            take |= (action == STOP) & (expert != STOP)
+        return torch.where(take, expert, action)
 
     @torch.no_grad()
     def collect_rollout(self) -> list[dict]:

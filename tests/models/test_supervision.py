@@ -12,13 +12,13 @@ def test_loss_by_hand():
     pred = torch.tensor([[[0.5, 0.2, -0.1, 1.0, 0.0, 2.0]]])
     target = torch.tensor([[[5.0, 0.0, 10.0, 0.0, 1.0, 1.0]]])
     parts = supervision_loss(pred, target, torch.ones(1, 1, 1))
-    # Huber(beta=1) of (0.5 - 1.0) = 0.125; of (0.2 - 0) = 0.02, of (-0.1 - 2.0) = 2.1 - 0.5 = 1.6
-    assert parts["distance"].item() == torch.tensor(0.125).item()
-    assert abs(parts["position"].item() - (0.02 + 1.6) / 2) < 1e-6
+    # targets in metres (DISTANCE_SCALE 1): Huber(beta=1) of (0.5 - 5) = 4.0; of (0.2 - 0) = 0.02, of (-0.1 - 10) = 9.6
+    assert parts["distance"].item() == 4.0
+    assert abs(parts["position"].item() - (0.02 + 9.6) / 2) < 1e-6
     # cos: (1 - 0) -> 0.5; sin: (0 - 1) -> 0.5
     assert abs(parts["heading"].item() - 0.5) < 1e-6
     assert abs(parts["stop"].item() - F.softplus(torch.tensor(-2.0)).item()) < 1e-6
-    assert DISTANCE_SCALE == 5.0
+    assert DISTANCE_SCALE == 1.0
 
 
 def test_invalid_steps_do_not_count():

@@ -74,6 +74,8 @@ def test_dagger_executes_the_expert_with_probability_beta(tmp_path, b):
         trainer.collect_rollout()
         st = trainer.storage
         same = (st.actions == st.labels["expert_action"][:-1]).float().mean().item()
+        # continue_after_wrong_stop: a STOP is only ever executed where the expert stops too
+        assert torch.all(st.labels["expert_action"][:-1][st.actions == 0] == 0)
         # the stored previous action of each step is the executed one
         assert torch.equal(st.prev_actions[1:][st.masks[1:] > 0], st.actions[st.masks[1:] > 0])
     finally:
