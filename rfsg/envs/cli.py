@@ -69,7 +69,11 @@ def _generate(args) -> int:
     folder = EPISODE_DIR / "v1" if args.version == "v1" else EPISODE_DIR
     for split, difficulty, count in jobs:
         check_split(split)
-        eps = generate_episodes(split, args.seed, count, difficulty, version=args.version, goal_ok_for=checker)
+        # v0's shipped sets are the reference for reported results: they stay as drawn on the grid before
+        # passages were bridged (issue 15, section 4; docs/envs.md); any other set uses the fixed grid.
+        legacy = args.shipped and args.version == "v0" and args.seed == 0
+        eps = generate_episodes(split, args.seed, count, difficulty, version=args.version, goal_ok_for=checker,
+                                open_necks=not legacy)
         out = args.out if (args.out and not args.shipped) else folder / f"{split}_{difficulty or 'all'}.json.gz"
         save_episodes(eps, out)
         print(f"{out}: {len(eps)} episodes in {len({e.scene_id for e in eps})} scenes")

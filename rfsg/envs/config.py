@@ -91,6 +91,9 @@ class EnvConfig:
     """A goal heading is kept only if the median free distance across its view is at least this (m): no wall-facing goals."""
     geodesic_cell_size: float = 0.1
     """Cell size (m) of the occupancy grid for geodesic distances."""
+    geodesic_open_necks: bool = True
+    """Bridge the passages the grid closes though the agent fits (issue 15, section 4; docs/envs.md); false
+    gives the grid the shipped v0 episodes were sampled on."""
     habitat: HabitatConfig = field(default_factory=HabitatConfig)
     """env.backend=habitat only: datasets, agent body, sliding, goal heading (rfsg.envs.habitat.config)."""
 

@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from rfsg.envs.geodesic import DistanceField, FreeSpace
+from rfsg.envs.passages import closed_necks
 from rfsg.envs.scenes import SPLIT_SIZE, SPLITS, Scene, check_split, num_rooms, scene_of
 
 DIFFICULTIES = {"easy": (1.5, 3.0), "medium": (3.0, 5.0), "hard": (5.0, 10.0)}
@@ -226,12 +227,17 @@ def scene_indices(split: str, num_scenes: int, min_rooms: int, max_rooms: int) -
 def generate_episodes(split: str, seed: int, count: int, difficulty: str | None = None, *, agent_radius: float = 0.2,
                       hfov: float = 90.0, min_view_depth: float = 1.5, cell_size: float = 0.1,
                       min_rooms: int = 2, max_rooms: int = 8, version: str = "v0",
-                      goal_ok_for=None) -> list[Episode]:
+                      goal_ok_for=None, open_necks: bool = True) -> list[Episode]:
     """``count`` episodes of ``split`` (one difficulty bin, or 1.5-10 m), a pure function of the arguments.
 
     Episodes are ordered by scene so that playing them in order rebuilds each scene once. ``version``
     v1 draws v1 scenes (ids ``v1_<split>_...``); ``goal_ok_for(scene)`` returns that scene's goal
-    rule for ``sample_episode`` (``ImageNavEnv.goal_checker`` renders it)."""
+    rule for ``sample_episode`` (``ImageNavEnv.goal_checker`` renders it).
+
+    A scene whose grid closes a passage open in continuous space, or lengthens the way through it by
+    more than 20%, is rejected (``passages.closed_necks``) and another drawn. ``open_necks=False``
+    samples on the grid without bridged passages and checks nothing: the grid v0's shipped sets were
+    drawn on (issue 15, section 4; docs/envs.md)."""
     check_split(split)
     if difficulty is not None and difficulty not in DIFFICULTIES:
         raise ValueError(f"unknown difficulty '{difficulty}'. Valid: {', '.join(DIFFICULTIES)}")
@@ -241,11 +247,19 @@ def generate_episodes(split: str, seed: int, count: int, difficulty: str | None 
     picks = sorted(int(pool[i]) for i in rng.integers(len(pool), size=count))
     episodes: list[Episode] = []
     cache: tuple[int, Scene, FreeSpace] | None = None
+    rejected: set[int] = set()
     for k, index in enumerate(picks):
         while True:
+            if index in rejected:
+                index = int(pool[int(rng.integers(len(pool)))])
+                continue
             if cache is None or cache[0] != index:
                 scene = scene_of(version, split, index)
-                cache = (index, scene, FreeSpace(scene, agent_radius, cell_size))
+                space = FreeSpace(scene, agent_radius, cell_size, open_necks)
+                if open_necks and closed_necks(scene, space, agent_radius):
+                    rejected.add(index)
+                    continue
+                cache = (index, scene, space)
             prefix = "v1_" if version == "v1" else ""
             got = sample_episode(cache[1], cache[2], rng, f"{prefix}{split}_{difficulty or 'all'}_{k:04d}",
                                  min_distance=lo, max_distance=hi, hfov=hfov, min_view_depth=min_view_depth,

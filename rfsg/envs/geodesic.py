@@ -8,6 +8,11 @@ Distances come from one Dijkstra run per goal (``scipy.sparse.csgraph``) on a 16
 (the 8 king moves plus the 8 knight moves, which bounds the error against the true Euclidean
 shortest path to about 2.7% instead of 8% for 8 neighbours). Moves never cut a blocked corner.
 Each step then looks its distance up in O(1).
+
+A 0.1 m grid closes passages whose neck (gap minus the agent's diameter) is narrower than about a
+cell, though the agent fits through them (issue 15, section 4; ``rfsg.envs.passages``). With
+``open_necks`` (the default) each such passage gets one graph edge between free cells on its two sides,
+as long as the straight path through it, so the grid never closes a passage open in continuous space.
 """
 
 from __future__ import annotations
@@ -38,7 +43,7 @@ def _segment_distance(p: np.ndarray, a: np.ndarray, ab: np.ndarray) -> np.ndarra
 class FreeSpace:
     """Occupancy grid and grid graph of a scene for an agent of radius ``agent_radius``."""
 
-    def __init__(self, scene: Scene, agent_radius: float, cell_size: float = 0.1):
+    def __init__(self, scene: Scene, agent_radius: float, cell_size: float = 0.1, open_necks: bool = True):
         self.scene = scene
         self.cell = cell_size
         min_x, max_x, min_z, max_z = scene.bounds
@@ -59,6 +64,12 @@ class FreeSpace:
             self._block(free, x, x, z, z, agent_radius + r, lambda p, c=np.array([x, z]): np.linalg.norm(p - c, axis=-1))
         self.free = free
         self._graph = self._build_graph()
+        self.portals: tuple = ()
+        """The necks bridged by an extra edge (``passages.Neck``); empty without ``open_necks``."""
+        if open_necks:
+            from rfsg.envs.passages import add_portals
+
+            add_portals(self, agent_radius)
 
     def _block(self, free, x0, x1, z0, z1, reach, distance) -> None:
         """Mark cells closer than ``reach`` to an obstacle inside the box [x0, x1] x [z0, z1] as blocked."""
@@ -114,6 +125,8 @@ class FreeSpace:
         near = self._node[sl]
         ok = near >= 0
         offsets = np.hypot(self.centres[sl][..., 0] - goal_x, self.centres[sl][..., 1] - goal_z)[ok]
+        if self.portals:  # a goal on a cell centre keeps its 0 m link (sparse sums drop zeros), so it reaches a bridge
+            offsets = np.maximum(offsets, 1e-12)
         n = self._graph.shape[0]
         link = coo_matrix((offsets, (np.full(len(offsets), n - 1), near[ok])), shape=(n, n)).tocsr()
         d = dijkstra(self._graph + link, directed=False, indices=n - 1)

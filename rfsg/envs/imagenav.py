@@ -181,7 +181,7 @@ class ImageNavEnv(MiniWorldEnv):
         self.min_x, self.max_x, self.min_z, self.max_z = min_x, max_x, min_z, max_z
         self.agent.randomize(self.params, None)
         self._render_static()
-        self._space = FreeSpace(scene, self.cfg.agent_radius, self.cfg.geodesic_cell_size)
+        self._space = FreeSpace(scene, self.cfg.agent_radius, self.cfg.geodesic_cell_size, self.cfg.geodesic_open_necks)
 
     def _gen_static_data(self):
         specs = self._scene.rooms

@@ -71,8 +71,8 @@ def test_shipped_sets(tmp_path):
             assert f"{split}_{difficulty}" in names
     eps = load_episodes(episode_set_path("test_easy"))
     assert len(eps) == 50 and all(e.scene_id.startswith("test/") for e in eps)
-    # What `rfsg episodes generate --shipped` writes, byte for byte.
-    save_episodes(generate_episodes("test", 0, 50, "easy"), tmp_path / "test_easy.json.gz")
+    # What `rfsg episodes generate --shipped` writes, byte for byte (v0's sets: the grid they were drawn on).
+    save_episodes(generate_episodes("test", 0, 50, "easy", open_necks=False), tmp_path / "test_easy.json.gz")
     assert (tmp_path / "test_easy.json.gz").read_bytes() == episode_set_path("test_easy").read_bytes()
 
 
