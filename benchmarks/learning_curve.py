@@ -60,7 +60,7 @@ def evaluate(ckpt: Path, args) -> dict:
         cmd = [sys.executable, "-m", "rfsg", "eval", "--checkpoint", str(ckpt), "--split", args.split,
                "--difficulty", args.difficulty, "--num-envs", "1", "--json", str(out), "--out", tmp,
                f"eval.max_steps={args.max_steps}"]
-        subprocess.run(cmd, check=True, cwd=REPO, stdout=subprocess.DEVNULL)
+        subprocess.run(cmd, check=True, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         summary = json.loads(out.read_text())
     row = summary["overall"]
     c = saved["counters"]
@@ -103,6 +103,26 @@ def plot(rows: list[dict], path: Path, title: str) -> None:
     plt.close(fig)
 
 
+def markdown(rows: list[dict], args) -> str:
+    lines = [f"{args.split} {args.difficulty}, greedy, {args.max_steps}-step limit, 95% CIs "
+             f"(written by benchmarks/learning_curve.py)", "",
+             "| run | frames | wall clock | SR | SPL |", "|---|---|---|---|---|"]
+    for r in sorted(rows, key=lambda r: (r["run"], r["frames"])):
+        lines.append(f"| {r['run']} | {r['frames'] / 1e3:.0f}k | {r['wall_time_s'] / 60:.0f} min | "
+                     f"{r['sr']:.2f} [{r['sr_lo']:.2f}, {r['sr_hi']:.2f}] | "
+                     f"{r['spl']:.2f} [{r['spl_lo']:.2f}, {r['spl_hi']:.2f}] |")
+    return "\n".join(lines) + "\n"
+
+
+def write_snippet(doc: Path, name: str, table: str) -> None:
+    """Replace what lies between ``<!-- learning_curve:NAME -->`` and ``<!-- /learning_curve -->`` in ``doc``."""
+    pattern = re.compile(rf"(<!-- learning_curve:{name} -->\n).*?(<!-- /learning_curve -->)", re.S)
+    text = doc.read_text()
+    if not pattern.search(text):
+        raise SystemExit(f"{doc} has no <!-- learning_curve:{name} --> ... <!-- /learning_curve --> snippet")
+    doc.write_text(pattern.sub(lambda m: m.group(1) + table + m.group(2), text))
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--train", action="append", default=[], metavar="NAME=CONFIG")
@@ -113,6 +133,9 @@ def main(argv=None) -> int:
     p.add_argument("--difficulty", default="easy")
     p.add_argument("--max-steps", type=int, default=500)
     p.add_argument("--out", default="outputs/learning_curve")
+    p.add_argument("--docs", action="append", default=[], metavar="PAGE",
+                   help="also write the table into this page's <!-- learning_curve:SNIPPET --> block")
+    p.add_argument("--snippet", default="il_film_64", help="the snippet name in --docs pages")
     args = p.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -141,6 +164,10 @@ def main(argv=None) -> int:
                 w.writeheader()
                 w.writerows(sorted(rows, key=lambda r: (r["run"], r["frames"])))
     (out / "curve.json").write_text(json.dumps(rows, indent=1) + "\n")
+    table = markdown(rows, args)
+    (out / "curve.md").write_text(table)
+    for doc in args.docs:
+        write_snippet(Path(doc), args.snippet, table)
     plot(rows, out / "curve.png", f"{args.split} {args.difficulty}, greedy, {args.max_steps}-step limit")
     print(f"wrote {csv_path}, {out / 'curve.png'}")
     return 0

@@ -82,6 +82,10 @@ class ModelConfig:
     supervision: bool = False
     """Goal-relative supervision head (rfsg.models.supervision), a training-only auxiliary task
     added to the paper; its loss weight is train.supervision_coef."""
+    stop_gate: bool = False
+    """Gate STOP by the supervision head's STOP-success classifier (needs model.supervision): the STOP
+    logit gets log sigmoid(success logit) added, in act, evaluation and training alike. An addition
+    to the paper (docs/model.md)."""
     hidden_size: int = 128
     """GRU hidden size and visual fc output."""
     num_recurrent_layers: int = 2
@@ -100,6 +104,9 @@ class ModelConfig:
                               f"the goal), got {self.graph_nodes}")
         if self.graph_init_gain <= 0:
             raise ConfigError(f"'model.graph_init_gain' must be positive, got {self.graph_init_gain}")
+        if self.stop_gate and not self.supervision:
+            raise ConfigError("'model.stop_gate' reads the supervision head's STOP-success classifier: "
+                              "set model.supervision=true as well")
         if not 0.0 <= self.graph_dropout < 1.0:
             raise ConfigError(f"'model.graph_dropout' must lie in [0, 1), got {self.graph_dropout}")
         if self.class_log_offset <= 0:

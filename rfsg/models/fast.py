@@ -165,7 +165,7 @@ class StepCore(nn.Module):
         visual = enc.visual_fc(enc.compression(u))
         x = torch.cat([visual, p.embed_prev_actions(prev_actions, masks)], dim=-1)
         out, rnn = p.core.step(x, state["rnn"], masks)
-        return (p.actor(out), p.critic(out), rnn, *new_graph)
+        return (p.action_logits(out, visual), p.critic(out), rnn, *new_graph)
 
     @staticmethod
     def _fuse(u, cache, i):

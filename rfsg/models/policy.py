@@ -15,6 +15,7 @@ The normaliser updates its statistics in train mode only: act in eval mode for r
 from __future__ import annotations
 
 import torch
+import torch.nn.functional as F
 from torch import nn
 from torch.distributions import Categorical
 
@@ -22,7 +23,7 @@ from rfsg.models.config import ModelConfig
 from rfsg.models.core import MaskedGRU
 from rfsg.models.encoder import GoalFusionEncoder
 from rfsg.models.scene_graph import NodeEncoder
-from rfsg.models.supervision import GoalRelativeHead
+from rfsg.models.supervision import STOP_SUCCESS, GoalRelativeHead
 
 
 def _flat(x: torch.Tensor) -> torch.Tensor:
@@ -39,6 +40,7 @@ class RFSGPolicy(nn.Module):
         self.actor = nn.Linear(cfg.hidden_size, num_actions)
         self.critic = nn.Linear(cfg.hidden_size, 1)
         self.supervision = GoalRelativeHead(cfg.hidden_size) if cfg.supervision else None
+        self.stop_gate = cfg.stop_gate
         for head, gain in ((self.actor, 0.01), (self.critic, 1.0)):
             nn.init.orthogonal_(head.weight, gain=gain)
             nn.init.zeros_(head.bias)
@@ -56,20 +58,29 @@ class RFSGPolicy(nn.Module):
         return self.prev_action_embedding((prev_actions.view(-1) + 1) * masks.view(-1).long())
 
     def _step(self, obs, state, prev_actions, masks):
-        x, _, new_graph, _ = self._core_input(obs, state, prev_actions, masks, with_aux=False)
+        x, _, new_graph, visual = self._core_input(obs, state, prev_actions, masks, with_aux=False)
         out, rnn = self.core.step(x, state["rnn"], masks)
-        return out, {"rnn": rnn, **new_graph}
+        return out, {"rnn": rnn, **new_graph}, visual
+
+    def action_logits(self, out: torch.Tensor, visual: torch.Tensor) -> torch.Tensor:
+        """The actor's logits; with ``model.stop_gate`` the STOP logit is added ``log sigmoid`` of the
+        supervision head's STOP-success logit on the visual embedding: pi(STOP) is the actor's times the
+        success classifier's belief, renormalised (a product of experts)."""
+        logits = self.actor(out)
+        if not self.stop_gate:
+            return logits
+        gate = F.logsigmoid(self.supervision(visual)[..., STOP_SUCCESS])
+        return torch.cat([logits[..., :1] + gate.unsqueeze(-1), logits[..., 1:]], dim=-1)
 
     def act(self, obs, state, prev_actions, masks, deterministic: bool = False):
         """-> (value (B, 1), action (B, 1), log_prob (B, 1), new_state)."""
-        out, new_state = self._step(obs, state, prev_actions, masks)
-        dist = Categorical(logits=self.actor(out))
+        out, new_state, visual = self._step(obs, state, prev_actions, masks)
+        dist = Categorical(logits=self.action_logits(out, visual))
         action = dist.probs.argmax(-1) if deterministic else dist.sample()
         return self.critic(out), action.unsqueeze(-1), dist.log_prob(action).unsqueeze(-1), new_state
 
     def get_value(self, obs, state, prev_actions, masks) -> torch.Tensor:
-        out, _ = self._step(obs, state, prev_actions, masks)
-        return self.critic(out)
+        return self.critic(self._step(obs, state, prev_actions, masks)[0])
 
     def evaluate_sequence(self, obs, states, prev_actions, masks) -> dict:
         """Time-major (T, N, ...) rollout inputs -> ``logits`` (T, N, A), ``value`` (T, N, 1),
@@ -85,7 +96,7 @@ class RFSGPolicy(nn.Module):
         flat_state = {k: _flat(v) for k, v in states.items() if k != "rnn"}
         x, aux, _, visual = self._core_input(flat_obs, flat_state, _flat(prev_actions), _flat(masks), True, goal_index)
         out, _ = self.core.sequence(x.view(T, N, -1), states["rnn"][0], masks)
-        result = {"logits": self.actor(out), "value": self.critic(out),
+        result = {"logits": self.action_logits(out, visual.view(T, N, -1)), "value": self.critic(out),
                   "aux_losses": {} if aux is None else {"distill": aux}}
         if self.supervision is not None:
             result["supervision"] = self.supervision(visual.view(T, N, -1))

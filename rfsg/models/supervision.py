@@ -22,6 +22,7 @@ from torch import nn
 
 from rfsg.envs.supervision import GOAL_RELATIVE
 
+STOP_SUCCESS = GOAL_RELATIVE.index("stop_success")
 DISTANCE_SCALE = 1.0
 """Metres per unit of the distance and position targets: errors of more than 1 m get a constant gradient."""
 

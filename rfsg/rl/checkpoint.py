@@ -12,6 +12,7 @@ run killed at any moment leaves either the old or the new file, never a torn one
 from __future__ import annotations
 
 import os
+import pickle
 import random
 import re
 import subprocess
@@ -116,10 +117,33 @@ def load_checkpoint(path: str | Path, map_location="cpu") -> dict:
     path = Path(path)
     if not path.is_file():
         raise CheckpointError(f"checkpoint not found: {path}")
-    ckpt = torch.load(path, map_location=map_location, weights_only=False)
+    try:  # shipped snapshots hold only tensors and plain config values
+        ckpt = torch.load(path, map_location=map_location, weights_only=True)
+    except pickle.UnpicklingError:  # a training checkpoint also holds the numpy/python RNG states
+        ckpt = torch.load(path, map_location=map_location, weights_only=False)
     if not isinstance(ckpt, dict) or "model" not in ckpt or "config" not in ckpt:
         raise CheckpointError(f"{path} is not an rfsg checkpoint (expected a dict with 'model' and 'config')")
     return ckpt
+
+
+SNAPSHOT_KEYS = ("model", "config", "counters", "git_revision")
+
+
+def save_snapshot(src: str | Path, dst: str | Path, fp16: bool = True, card: dict | None = None) -> Path:
+    """A weights-only copy of a training checkpoint for shipping: the model (fp16 floats with
+    ``fp16``), its config, counters and git revision, plus a ``card`` dict (the model card).
+    ``torch.load(dst, weights_only=True)`` loads it; ``load_policy`` and ``--init-from`` read it."""
+    ckpt = load_checkpoint(src)
+    model = {k: (v.half() if fp16 and v.is_floating_point() else v) for k, v in ckpt["model"].items()}
+    payload = {k: ckpt[k] for k in SNAPSHOT_KEYS if k in ckpt}
+    payload["model"] = model
+    payload["counters"] = {k: float(v) for k, v in payload.get("counters", {}).items()}
+    if card is not None:
+        payload["card"] = card
+    dst = Path(dst)
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    atomic_save(payload, dst)
+    return dst
 
 
 def state_dict_mismatch(model: nn.Module, state: dict[str, torch.Tensor]) -> list[str]:

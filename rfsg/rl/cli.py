@@ -36,6 +36,33 @@ def register(sub) -> None:
     p.add_argument("--init-from", metavar="CKPT", help="fine-tune from another run's checkpoint "
                    "(skips action-dependent keys, re-initialises the critic; prints loaded/skipped keys)")
     p.set_defaults(func=_train)
+    p = sub.add_parser("snapshot", help="weights-only copy of a training checkpoint for shipping (loads with "
+                       "torch.load(weights_only=True); --init-from and rfsg eval read it)")
+    p.add_argument("checkpoint", help="a training checkpoint, e.g. runs/x/ckpt/latest.pt")
+    p.add_argument("--out", required=True, help="destination .pt, e.g. rfsg/data/checkpoints/film_64.pt")
+    p.add_argument("--command", help="the command that reproduces the run, recorded in the model card")
+    p.add_argument("--fp32", action="store_true", help="keep float32 weights (default: fp16)")
+    p.set_defaults(func=_snapshot)
+
+
+def _snapshot(args) -> int:
+    import os
+    import platform
+
+    import torch
+
+    from rfsg.rl.checkpoint import load_checkpoint, save_snapshot
+
+    ckpt = load_checkpoint(args.checkpoint)
+    c = ckpt.get("counters", {})
+    card = {"source": str(args.checkpoint), "frames": int(c.get("frames", 0)), "updates": int(c.get("update", 0)),
+            "wall_clock_s": round(float(c.get("wall_time", 0.0)), 1), "git_revision": ckpt.get("git_revision", ""),
+            "machine": ", ".join(x for x in (platform.machine(), platform.processor(), f"{os.cpu_count()} CPUs",
+                                             f"torch {torch.__version__}") if x),
+            "command": args.command or "", "fp16": not args.fp32}
+    path = save_snapshot(args.checkpoint, args.out, fp16=not args.fp32, card=card)
+    print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB): {card['frames']} frames, {card['wall_clock_s']} s")
+    return 0
 
 
 def _bench_train(args) -> int:

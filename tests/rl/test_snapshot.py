@@ -1,0 +1,39 @@
+"""Shipping snapshots: weights-only, fp16, loadable with weights_only=True, same actions as the source."""
+
+import subprocess
+import sys
+
+import pytest
+import torch
+
+from rfsg.rl.checkpoint import load_policy
+from tests.rl.helpers import TINY_RUN, python_env
+
+
+@pytest.mark.slow
+def test_snapshot_is_weights_only_and_acts_like_the_source(tmp_path):
+    run = tmp_path / "run"
+    cmd = [sys.executable, "-m", "rfsg", "train", *TINY_RUN, f"train.run_dir={run}", "train.total_frames=16",
+           "model.fusion=film", "model.scene_graph=false", "model.distill=false"]
+    done = subprocess.run(cmd, env=python_env(), capture_output=True, text=True, timeout=240)
+    assert done.returncode == 0, done.stderr[-2000:]
+    snap = tmp_path / "snap.pt"
+    made = subprocess.run([sys.executable, "-m", "rfsg", "snapshot", str(run / "ckpt/latest.pt"), "--out", str(snap),
+                           "--command", "rfsg train ..."], env=python_env(), capture_output=True, text=True)
+    assert made.returncode == 0, made.stderr[-2000:]
+    payload = torch.load(snap, weights_only=True)  # raises if anything but tensors and plain values is inside
+    assert set(payload) == {"model", "config", "counters", "git_revision", "card"}
+    assert payload["card"]["frames"] == 16 and payload["card"]["command"] == "rfsg train ..."
+    assert all(v.dtype != torch.float32 for v in payload["model"].values())
+    assert snap.stat().st_size < 0.6 * (run / "ckpt/latest.pt").stat().st_size
+    a, _ = load_policy(run / "ckpt/latest.pt", "cpu")
+    b, cfg = load_policy(snap, "cpu")
+    g = torch.Generator().manual_seed(0)
+    r = cfg.env.resolution
+    obs = {"rgb": torch.randint(0, 256, (4, r, r, 3), dtype=torch.uint8, generator=g),
+           "imagegoal": torch.randint(0, 256, (4, r, r, 3), dtype=torch.uint8, generator=g)}
+    args = (obs, a.initial_state(4, "cpu"), torch.zeros(4, 1, dtype=torch.long), torch.zeros(4, 1))
+    with torch.no_grad():
+        la, lb = a.action_logits(*a._step(*args)[::2]), b.action_logits(*b._step(*args)[::2])
+    assert torch.equal(la.argmax(-1), lb.argmax(-1))
+    torch.testing.assert_close(la, lb, atol=2e-2, rtol=2e-2)  # fp16 rounding of the weights
