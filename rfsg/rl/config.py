@@ -138,6 +138,9 @@ class TrainConfig:
     are skipped and the critic re-initialised, as in the official RFSG pipeline."""
     init_reset_critic: bool = True
     """With init_from: re-initialise the critic after loading."""
+    init_keep_actions: bool = False
+    """With init_from: also load the action-dependent tensors (previous-action embedding, actor), to
+    continue a run of the same action space (an IL snapshot) rather than fine-tune across action spaces."""
 
     def validate(self) -> None:
         if self.num_envs <= 0 or self.total_frames <= 0:

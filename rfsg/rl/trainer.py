@@ -154,7 +154,8 @@ class Trainer:
             raise ConfigError(f"{self.ckpt_dir} already holds checkpoints: pass --resume to continue that run, "
                               "or choose another train.run_dir")
         if self.cfg.train.init_from:
-            loaded, skipped = ckpt_io.init_from(self.policy, self.cfg.train.init_from)
+            skip = () if self.cfg.train.init_keep_actions else ckpt_io.ACTION_DEPENDENT
+            loaded, skipped = ckpt_io.init_from(self.policy, self.cfg.train.init_from, skip=skip)
             if self.cfg.train.init_reset_critic:
                 reset_critic(self.policy)
             if self.info.is_main:

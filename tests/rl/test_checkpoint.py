@@ -73,6 +73,9 @@ def test_init_from_skips_action_keys_and_misfits(tmp_path):
     assert torch.equal(dst.action_head.weight, before)
     assert any(s.startswith("action_head.weight (action-dependent)") for s in skipped)
     assert any(s.startswith("critic.weight (shape (1, 4) vs (2, 4))") for s in skipped)
+    # train.init_keep_actions: continuing a run of the same action space loads the action head too
+    loaded, _ = ck.init_from(dst, tmp_path / "src.pt", skip=())
+    assert "action_head.weight" in loaded and torch.equal(dst.action_head.weight, src.action_head.weight)
 
 
 def test_not_a_checkpoint(tmp_path):
