@@ -129,12 +129,21 @@ def load_checkpoint(path: str | Path, map_location="cpu") -> dict:
 SNAPSHOT_KEYS = ("model", "config", "counters", "git_revision")
 
 
+def _fp16_safe(key: str, value: torch.Tensor) -> bool:
+    """fp16 for weights; float32 for the observation normaliser's running statistics (its sample
+    count passes fp16's 65504 within minutes, and a fine-tune keeps updating them) and for anything
+    fp16 cannot hold."""
+    if not value.is_floating_point() or ".normalizer._" in f".{key}":
+        return False
+    return bool(torch.isfinite(value.half()).all())
+
+
 def save_snapshot(src: str | Path, dst: str | Path, fp16: bool = True, card: dict | None = None) -> Path:
     """A weights-only copy of a training checkpoint for shipping: the model (fp16 floats with
     ``fp16``), its config, counters and git revision, plus a ``card`` dict (the model card).
     ``torch.load(dst, weights_only=True)`` loads it; ``load_policy`` and ``--init-from`` read it."""
     ckpt = load_checkpoint(src)
-    model = {k: (v.half() if fp16 and v.is_floating_point() else v) for k, v in ckpt["model"].items()}
+    model = {k: (v.half() if fp16 and _fp16_safe(k, v) else v) for k, v in ckpt["model"].items()}
     payload = {k: ckpt[k] for k in SNAPSHOT_KEYS if k in ckpt}
     payload["model"] = model
     payload["counters"] = {k: float(v) for k, v in payload.get("counters", {}).items()}

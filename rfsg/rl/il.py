@@ -59,7 +59,8 @@ def il_loss(out: dict, batch: dict, cfg: ILConfig) -> tuple[torch.Tensor, dict[s
         parts[f"aux/{name}"] = loss.float()
     with torch.no_grad():
         parts["accuracy"] = (logits.argmax(-1, keepdim=True) == expert).float().mean()
-        parts["entropy"] = torch.distributions.Categorical(logits=logits).entropy().mean()
+        logp = F.log_softmax(logits, -1)  # not Categorical: it raises on NaN before the update's guard can
+        parts["entropy"] = -(logp.exp() * logp).sum(-1).mean()
     return total, parts
 
 

@@ -24,7 +24,9 @@ def test_snapshot_is_weights_only_and_acts_like_the_source(tmp_path):
     payload = torch.load(snap, weights_only=True)  # raises if anything but tensors and plain values is inside
     assert set(payload) == {"model", "config", "counters", "git_revision", "card"}
     assert payload["card"]["frames"] == 16 and payload["card"]["command"] == "rfsg train ..."
-    assert all(v.dtype != torch.float32 for v in payload["model"].values())
+    stats = [k for k in payload["model"] if ".normalizer._" in k]
+    assert stats and all(payload["model"][k].dtype == torch.float32 for k in stats)  # the count overflows fp16
+    assert all(v.dtype == torch.float16 for k, v in payload["model"].items() if k not in stats and v.is_floating_point())
     assert snap.stat().st_size < 0.6 * (run / "ckpt/latest.pt").stat().st_size
     a, _ = load_policy(run / "ckpt/latest.pt", "cpu")
     b, cfg = load_policy(snap, "cpu")
@@ -37,3 +39,26 @@ def test_snapshot_is_weights_only_and_acts_like_the_source(tmp_path):
         la, lb = a.action_logits(*a._step(*args)[::2]), b.action_logits(*b._step(*args)[::2])
     assert torch.equal(la.argmax(-1), lb.argmax(-1))
     torch.testing.assert_close(la, lb, atol=2e-2, rtol=2e-2)  # fp16 rounding of the weights
+
+
+@pytest.mark.slow
+def test_training_continues_from_a_snapshot(tmp_path):
+    """--init-from a snapshot whose normaliser has counted more samples than fp16 can hold."""
+    from rfsg.rl.checkpoint import atomic_save, save_snapshot
+
+    run, cont = tmp_path / "run", tmp_path / "cont"
+    base = [sys.executable, "-m", "rfsg", "train", *TINY_RUN, "model.fusion=film", "model.scene_graph=false",
+            "model.distill=false", "train.total_frames=16", "train.algo=il"]
+    done = subprocess.run([*base, f"train.run_dir={run}"], env=python_env(), capture_output=True, text=True, timeout=240)
+    assert done.returncode == 0, done.stderr[-2000:]
+    ckpt = torch.load(run / "ckpt/latest.pt", weights_only=False)
+    ckpt["model"]["encoder.normalizer._count"] = torch.tensor(409600.0)
+    atomic_save(ckpt, tmp_path / "big.pt")
+    save_snapshot(tmp_path / "big.pt", tmp_path / "snap.pt")
+    done = subprocess.run([*base, f"train.run_dir={cont}", f"train.init_from={tmp_path / 'snap.pt'}",
+                           "train.init_keep_actions=true"], env=python_env(), capture_output=True, text=True,
+                          timeout=240)
+    assert done.returncode == 0, done.stderr[-2000:]
+    after = torch.load(cont / "ckpt/latest.pt", weights_only=False)
+    assert after["counters"]["skipped_updates"] == 0
+    assert all(torch.isfinite(v).all() for v in after["model"].values() if v.is_floating_point())
