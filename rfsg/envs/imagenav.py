@@ -174,6 +174,10 @@ class ImageNavEnv(MiniWorldEnv):
             self.entities.append(ent)
             self._objects.append((ent, p.class_id))
         self._class_ids = np.array([c for _, c in self._objects], np.float64)
+        # The entities are static: their collision discs are gathered once per scene for _collides.
+        others = [e for e in self.entities if e is not self.agent]
+        self._discs = (np.array([[e.pos[0], 0.0, e.pos[2]] for e in others]).reshape(-1, 3),
+                       np.array([e.radius for e in others]))
         self.params.sample_many(None, self, ["sky_color", "light_pos", "light_color", "light_ambient"])
         min_x, max_x, min_z, max_z = scene.bounds
         self.light_pos = [(min_x + max_x) / 2, 2.5, (min_z + max_z) / 2]
@@ -450,10 +454,8 @@ class ImageNavEnv(MiniWorldEnv):
         t = np.clip(np.sum(ap * ab, axis=-1) / np.sum(ab * ab, axis=-1), 0, 1)
         closest = a[None] + t[..., None] * ab[None]
         hit = np.any(np.linalg.norm(closest - p[:, None, :], axis=-1) < r, axis=1)
-        others = [e for e in self.entities if e is not self.agent]
-        if others:
-            centres = np.array([[e.pos[0], 0.0, e.pos[2]] for e in others])
-            radii = np.array([e.radius for e in others])
+        centres, radii = self._discs
+        if len(radii):
             hit |= np.any(np.linalg.norm(centres[None] - p[:, None, :], axis=-1) < r + radii[None], axis=1)
         return hit
 

@@ -121,7 +121,7 @@ def episode_goals(imagegoal: torch.Tensor, masks: torch.Tensor) -> tuple[torch.T
     per_env = starts.long().cumsum(0) - 1  # (T, N): segment number within each env
     offsets = torch.cumsum(starts.sum(0), 0) - starts.sum(0)  # first segment id of each env
     index = (per_env + offsets).reshape(-1)
-    t, n = starts.t().nonzero(as_tuple=True)[1], starts.t().nonzero(as_tuple=True)[0]
+    n, t = starts.t().nonzero(as_tuple=True)  # ordered by env, then time: the order of the segment ids
     goals = imagegoal[t, n]
     if not torch.equal(goals.index_select(0, index), imagegoal.reshape(T * N, *imagegoal.shape[2:])):
         return None

@@ -38,13 +38,11 @@ class GoalRelativeHead(nn.Module):
         return self.mlp(visual)
 
 
-def supervision_loss(pred: torch.Tensor, target: torch.Tensor, valid: torch.Tensor) -> dict[str, torch.Tensor]:
-    """Per-part losses averaged over the ``valid`` (..., 1) steps; ``target`` is ``goal_relative``."""
+def supervision_loss(pred: torch.Tensor, target: torch.Tensor) -> dict[str, torch.Tensor]:
+    """Per-part losses averaged over all steps; ``target`` is ``goal_relative``."""
     pred, target = pred.float(), target.float()
-    w = valid.float().expand_as(pred[..., :1])
-    n = w.sum().clamp_min(1.0)
     scale = target.new_tensor([DISTANCE_SCALE, DISTANCE_SCALE, DISTANCE_SCALE, 1.0, 1.0])
     reg = F.smooth_l1_loss(pred[..., :5], target[..., :5] / scale, reduction="none")
-    stop = F.binary_cross_entropy_with_logits(pred[..., 5:], target[..., 5:], reduction="none")
-    return {"distance": (reg[..., :1] * w).sum() / n, "position": (reg[..., 1:3] * w).sum() / (2 * n),
-            "heading": (reg[..., 3:5] * w).sum() / (2 * n), "stop": (stop * w).sum() / n}
+    stop = F.binary_cross_entropy_with_logits(pred[..., 5:], target[..., 5:])
+    return {"distance": reg[..., :1].mean(), "position": reg[..., 1:3].mean(), "heading": reg[..., 3:5].mean(),
+            "stop": stop}

@@ -50,9 +50,8 @@ def supervision_terms(out: dict, batch: dict, coef: float) -> dict[str, torch.Te
         return {}
     from rfsg.models.supervision import supervision_loss
 
-    valid = torch.ones_like(batch["masks"])
     return {f"supervision_{k}": coef * v for k, v in
-            supervision_loss(out["supervision"], batch["labels"]["goal_relative"], valid).items()}
+            supervision_loss(out["supervision"], batch["labels"]["goal_relative"]).items()}
 
 
 def ppo_loss(out, batch, clip: float, cfg: PPOConfig) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:

@@ -11,7 +11,7 @@ from tests.models.helpers import make_cfg
 def test_loss_by_hand():
     pred = torch.tensor([[[0.5, 0.2, -0.1, 1.0, 0.0, 2.0]]])
     target = torch.tensor([[[5.0, 0.0, 10.0, 0.0, 1.0, 1.0]]])
-    parts = supervision_loss(pred, target, torch.ones(1, 1, 1))
+    parts = supervision_loss(pred, target)
     # targets in metres (DISTANCE_SCALE 1): Huber(beta=1) of (0.5 - 5) = 4.0; of (0.2 - 0) = 0.02, of (-0.1 - 10) = 9.6
     assert parts["distance"].item() == 4.0
     assert abs(parts["position"].item() - (0.02 + 9.6) / 2) < 1e-6
@@ -19,14 +19,6 @@ def test_loss_by_hand():
     assert abs(parts["heading"].item() - 0.5) < 1e-6
     assert abs(parts["stop"].item() - F.softplus(torch.tensor(-2.0)).item()) < 1e-6
     assert DISTANCE_SCALE == 1.0
-
-
-def test_invalid_steps_do_not_count():
-    pred = torch.zeros(2, 1, 6)
-    target = torch.zeros(2, 1, 6)
-    target[1] = 100.0
-    parts = supervision_loss(pred, target, torch.tensor([[[1.0]], [[0.0]]]))
-    assert parts["distance"].item() == 0.0 and parts["position"].item() == 0.0
 
 
 def test_the_head_is_off_by_default_and_act_never_uses_it():

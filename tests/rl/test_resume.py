@@ -43,7 +43,8 @@ def test_sigkill_then_resume_equals_uninterrupted(tmp_path, algo):
     killed.wait()
     assert target.exists(), "the run ended before its second checkpoint"
     saved = torch.load(b_dir / "ckpt/latest.pt", weights_only=False)["counters"]["update"]
-    assert 2 <= saved < UPDATES, "the kill must land before the run finished"
+    # latest.pt is swapped in just after the numbered file appears, so the kill may still find update 1
+    assert 1 <= saved < UPDATES, "the kill must land before the run finished"
 
     resumed = subprocess.run(_train_cmd(b_dir, *extra, "--resume"), env=python_env(), capture_output=True, text=True,
                              timeout=240)
