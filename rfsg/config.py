@@ -25,7 +25,7 @@ from rfsg.envs.config import EnvConfig
 from rfsg.errors import ConfigError  # defined in the leaf module; `from rfsg.config import ConfigError` stays valid
 from rfsg.eval.config import EvalConfig
 from rfsg.models.config import ModelConfig
-from rfsg.rl.config import ILConfig, PPOConfig, TrainConfig
+from rfsg.rl.config import ILConfig, PPOConfig, PretrainConfig, TrainConfig
 
 
 @dataclass
@@ -40,6 +40,7 @@ class Config:
     ppo: PPOConfig = field(default_factory=PPOConfig)
     il: ILConfig = field(default_factory=ILConfig)
     train: TrainConfig = field(default_factory=TrainConfig)
+    pretrain: PretrainConfig = field(default_factory=PretrainConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
 
 

@@ -47,6 +47,7 @@ def register(sub) -> None:
     ev.add_argument("--split", default="test", help="scene split to render (default test)")
     ev.add_argument("--pairs", type=int, default=2000, help="number of view pairs, half positives (default 2000)")
     ev.add_argument("--resolution", type=int, default=128, help="image size in pixels (default 128)")
+    ev.add_argument("--version", default="v0", choices=("v0", "v1"), help="benchmark version of the scenes (default v0)")
     ev.add_argument("--seed", type=int, default=0, help="seed of the pose sampling")
     ev.add_argument("--json", default=None, help="also write the report as JSON here")
     ev.set_defaults(func=_encoder_eval)
@@ -90,8 +91,8 @@ def _encoder_eval(args) -> int:
     encoders = {f"random (seed {args.random_seed})": load_encoder(None, args.random_seed)}
     for path in args.encoders:
         encoders[path] = load_encoder(path)
-    report = evaluate(encoders, args.split, args.pairs, args.resolution, args.seed)
-    print(f"{report['pairs']} pairs ({report['positives']} positives), split {report['split']}, "
+    report = evaluate(encoders, args.split, args.pairs, args.resolution, args.seed, args.version)
+    print(f"{report['pairs']} pairs ({report['positives']} positives), {report['version']} split {report['split']}, "
           f"{report['resolution']} px, seed {report['seed']}")
     print(f"{'encoder':<40} {'ROC-AUC':>8} {'cos +':>7} {'cos -':>7}")
     for name, r in report["encoders"].items():

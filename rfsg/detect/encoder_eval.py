@@ -20,7 +20,7 @@ import math
 import numpy as np
 import torch
 
-from rfsg.envs.scenes import SPLIT_SIZE, make_scene
+from rfsg.envs.scenes import SPLIT_SIZE, scene_of
 
 
 def roc_auc(positives: np.ndarray, negatives: np.ndarray) -> float:
@@ -83,21 +83,22 @@ def scene_pairs(scene, space, n_pos: int, n_neg: int, rng: np.random.Generator, 
     return out
 
 
-def render_pairs(split: str, pairs: int, resolution: int = 128, seed: int = 0, per_scene: int = 20):
-    """Render ``pairs`` view pairs (half positives) of ``split``'s multi-room scenes, ``per_scene`` per scene.
+def render_pairs(split: str, pairs: int, resolution: int = 128, seed: int = 0, per_scene: int = 20, version: str = "v0"):
+    """Render ``pairs`` view pairs (half positives) of ``split``'s multi-room scenes of benchmark
+    ``version``, ``per_scene`` per scene.
 
     -> (images (2, P, H, W, 3) uint8, labels (P,) int, metadata rows (scene_id, pose_a, pose_b))."""
     from rfsg.envs.imagenav import ImageNavEnv
 
     rng = np.random.default_rng(seed)
-    env = ImageNavEnv(split=split, resolution=resolution, seed=seed)
+    env = ImageNavEnv(split=split, resolution=resolution, seed=seed, version=version, detections=False)
     a_imgs, b_imgs, labels, meta = [], [], [], []
     try:
         index = 0
         while len(labels) < pairs:
             if index >= SPLIT_SIZE[split]:
                 raise ValueError(f"split {split} has too few multi-room scenes for {pairs} pairs at {per_scene} per scene")
-            scene = make_scene(split, index)
+            scene = scene_of(version, split, index)
             index += 1
             if len(scene.rooms) < 2:
                 continue
@@ -134,10 +135,12 @@ def load_encoder(path: str | None, seed: int = 0):
     return random_node_encoder(seed) if path is None else load_node_encoder(path)
 
 
-def evaluate(encoders: dict, split: str = "test", pairs: int = 2000, resolution: int = 128, seed: int = 0) -> dict:
+def evaluate(encoders: dict, split: str = "test", pairs: int = 2000, resolution: int = 128, seed: int = 0,
+             version: str = "v0") -> dict:
     """ROC-AUC of every ``{name: NodeEncoder}`` on the same rendered pairs."""
-    images, labels, _ = render_pairs(split, pairs, resolution, seed)
-    report = {"split": split, "pairs": int(len(labels)), "positives": int(labels.sum()), "resolution": resolution,
+    images, labels, _ = render_pairs(split, pairs, resolution, seed, version=version)
+    report = {"split": split, "version": version, "pairs": int(len(labels)), "positives": int(labels.sum()),
+              "resolution": resolution,
               "seed": seed, "encoders": {}}
     for name, enc in encoders.items():
         cos = pair_cosines(enc, images)

@@ -53,6 +53,8 @@ def resolve_config(args):
         data["eval"] = config_to_dict(Config())["eval"]
         data["device"] = str(device)
         cfg = config_from_dict(_merge(data, extra))
+        # The gate only reads the supervision head the checkpoint has, so it can be switched here.
+        policy.stop_gate = cfg.model.stop_gate
         if agent != "policy":
             policy = None
     else:

@@ -27,6 +27,15 @@ def _train(args) -> int:
     return 0
 
 
+def _pretrain(args) -> int:
+    from rfsg.config import load_config
+    from rfsg.rl.pretrain import pretrain
+
+    path = pretrain(load_config(args.config, list(args.overrides)), resume=args.resume)
+    print(f"final checkpoint: {path}  (continue with: rfsg train --init-from {path} ...)")
+    return 0
+
+
 def register(sub) -> None:
     p = sub.add_parser("train", help="train a policy with PPO / DD-PPO (see docs/training.md)",
                        epilog=TRAIN_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -36,6 +45,12 @@ def register(sub) -> None:
     p.add_argument("--init-from", metavar="CKPT", help="fine-tune from another run's checkpoint "
                    "(skips action-dependent keys, re-initialises the critic; prints loaded/skipped keys)")
     p.set_defaults(func=_train)
+    p = sub.add_parser("pretrain", help="pretrain the visual encoder and goal-relative head on rendered view "
+                       "pairs, for rfsg train --init-from (see docs/training.md)")
+    p.add_argument("--config", help="YAML config with a pretrain section, e.g. configs/pretrain/film_64.yaml")
+    p.add_argument("overrides", nargs="*", metavar="key=value", help="config overrides, e.g. pretrain.steps=2000")
+    p.add_argument("--resume", action="store_true", help="continue the run in train.run_dir from ckpt/latest.pt")
+    p.set_defaults(func=_pretrain)
     p = sub.add_parser("snapshot", help="weights-only copy of a training checkpoint for shipping (loads with "
                        "torch.load(weights_only=True); --init-from and rfsg eval read it)")
     p.add_argument("checkpoint", help="a training checkpoint, e.g. runs/x/ckpt/latest.pt")

@@ -95,6 +95,54 @@ class ILConfig:
 
 
 @dataclass
+class PretrainConfig:
+    """``rfsg pretrain``: the encoder and goal-relative head on rendered view pairs (rfsg.rl.pretrain)."""
+
+    scenes: int = 600
+    """Train-split scenes rendered (the first ones with an allowed room count)."""
+    val_scenes: int = 40
+    """Val-split scenes rendered for the held-out metrics."""
+    goals_per_scene: int = 8
+    """Goal views per scene, drawn as the episode sampler draws goals."""
+    near_per_goal: int = 4
+    """Observation views near each goal: half within env.success_distance, half out to ``near_radius`` (geodesic)."""
+    near_radius: float = 1.5
+    """Metres."""
+    far_per_scene: int = 32
+    """Observation views uniform over the scene's free space."""
+    max_distance: float = 8.0
+    """Pairs farther apart than this (geodesic metres) are not drawn."""
+    stop_fraction: float = 0.35
+    """Fraction of the drawn pairs whose observation is within env.success_distance of the goal."""
+    batch_goals: int = 16
+    """Goals per batch."""
+    obs_per_goal: int = 8
+    """Observations per goal in a batch (batch size = batch_goals * obs_per_goal)."""
+    steps: int = 4000
+    """Optimizer steps."""
+    lr: float = 1.0e-3
+    """Peak Adam learning rate (linear warm-up, then cosine decay to 10%); grad clip is ppo.max_grad_norm."""
+    warmup_steps: int = 100
+    eval_interval: int = 250
+    eval_batches: int = 16
+    """Fixed held-out batches of val pairs evaluated every ``eval_interval`` steps."""
+    checkpoint_interval: int = 250
+    render_workers: int = 2
+    """Processes rendering the views (the result does not depend on it)."""
+    cache_dir: str = ""
+    """Where the rendered views are kept (empty: train.run_dir); a second run with the same scenes,
+    version, resolution and seed reuses them."""
+
+    def validate(self) -> None:
+        for name in ("scenes", "val_scenes", "goals_per_scene", "far_per_scene", "batch_goals", "obs_per_goal",
+                     "steps", "eval_interval", "eval_batches", "checkpoint_interval"):
+            if getattr(self, name) < 1:
+                raise ConfigError(f"'pretrain.{name}' must be at least 1, got {getattr(self, name)}")
+        if not 0.0 <= self.stop_fraction <= 1.0:
+            raise ConfigError(f"'pretrain.stop_fraction' must lie in [0, 1], got {self.stop_fraction}")
+
+
+@dataclass
 class TrainConfig:
     algo: str = "ppo"
     """ppo: reinforcement learning (the paper); il: DAgger imitation of the env's shortest-path

@@ -37,7 +37,8 @@ from rfsg.rl.rollout import RolloutStorage, obs_to_torch
 EPISODE_METRICS = ("success", "spl", "soft_spl", "distance_to_goal", "steps", "collisions")
 # Keys that may change between a run and its --resume without breaking it.
 RESUMABLE_CHANGES = ("train.total_frames", "train.progress", "train.log_interval", "train.keep_checkpoints",
-                     "device", "train.init_from")
+                     "device", "train.init_from", "pretrain.eval_interval", "pretrain.checkpoint_interval",
+                     "pretrain.render_workers", "pretrain.cache_dir")
 
 
 def seed_everything(seed: int) -> None:

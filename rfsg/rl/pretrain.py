@@ -1,0 +1,340 @@
+"""``rfsg pretrain``: goal-relative pretraining of the visual encoder on rendered view pairs.
+
+An addition to the paper, for budgets far below its 5e8 frames. On two CPU cores the visual encoder
+is what learns slowly (docs/training.md): DAgger sees about 100 correlated frames a second, each with
+about one bit of label. Here the encoder (both ResNet9 streams and the goal fusion) and the
+goal-relative head (``rfsg.models.supervision``) learn from independent (observation, goal) pairs,
+NRNS-style "how far, which way, am I there" supervision (Hahn et al. 2021):
+
+- per scene, ``goals_per_scene`` goal views are drawn as the episode sampler draws them (informative
+  on v1), each with its geodesic distance field;
+- observation views are drawn near each goal (half within the success distance, half out to
+  ``near_radius``; half of them facing roughly the goal's way) and uniformly over free space, and every observation of a scene is paired with
+  every goal of the scene: G x M labelled pairs from G + M renders;
+- a batch is ``batch_goals`` goals with ``obs_per_goal`` observations each, a ``stop_fraction`` of
+  them within the success distance; the goal stream runs once per goal (``goal_index``).
+
+The result is a checkpoint that ``rfsg train --init-from`` reads: every tensor but the GRU, the
+heads and the previous-action embedding, which stay at their initialisation.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from rfsg.envs.supervision import goal_relative
+from rfsg.errors import ConfigError
+from rfsg.models.supervision import STOP_SUCCESS, supervision_loss
+
+
+@dataclass
+class ViewPairs:
+    """Rendered views of some scenes and the geodesic distance of every (goal, observation) pair.
+
+    Observations of scene ``s`` are rows ``obs_start[s]:obs_start[s + 1]``; goal ``g`` (of scene
+    ``goal_scene[g]``) has the distances to them in ``dist[dist_start[g]:dist_start[g + 1]]``."""
+
+    obs: np.ndarray         # (N, H, W, 3) uint8
+    obs_pose: np.ndarray    # (N, 3) x, z, heading
+    obs_start: np.ndarray   # (S + 1,)
+    goals: np.ndarray       # (G, H, W, 3) uint8
+    goal_pose: np.ndarray   # (G, 3)
+    goal_scene: np.ndarray  # (G,)
+    dist: np.ndarray        # (sum over goals of its scene's observation count,) float32, inf = unreachable
+    dist_start: np.ndarray  # (G + 1,)
+
+    def save(self, path: str | Path) -> None:
+        path = Path(path)
+        tmp = path.with_name(path.name + ".tmp.npz")
+        np.savez(tmp, **self.__dict__)
+        tmp.replace(path)
+
+    @classmethod
+    def load(cls, path: str | Path) -> "ViewPairs":
+        with np.load(path) as f:
+            return cls(**{k: f[k] for k in cls.__dataclass_fields__})
+
+    @classmethod
+    def concatenate(cls, parts: list["ViewPairs"]) -> "ViewPairs":
+        """The scenes of ``parts``, in order, as one set."""
+        obs_off = np.cumsum([0] + [len(p.obs) for p in parts])
+        scene_off = np.cumsum([0] + [len(p.obs_start) - 1 for p in parts])
+        dist_off = np.cumsum([0] + [len(p.dist) for p in parts])
+        return cls(np.concatenate([p.obs for p in parts]), np.concatenate([p.obs_pose for p in parts]),
+                   np.concatenate([[0]] + [p.obs_start[1:] + o for p, o in zip(parts, obs_off)]),
+                   np.concatenate([p.goals for p in parts]), np.concatenate([p.goal_pose for p in parts]),
+                   np.concatenate([p.goal_scene + o for p, o in zip(parts, scene_off)]),
+                   np.concatenate([p.dist for p in parts]),
+                   np.concatenate([[0]] + [p.dist_start[1:] + o for p, o in zip(parts, dist_off)]))
+
+    def distances(self, g: int) -> np.ndarray:
+        return self.dist[self.dist_start[g]:self.dist_start[g + 1]]
+
+    def labels(self, g: int, obs_rows: np.ndarray, success_distance: float) -> np.ndarray:
+        """``goal_relative`` of observation rows ``obs_rows`` (of goal ``g``'s scene) -> (K, 6)."""
+        s = self.goal_scene[g]
+        gx, gz, gdir = self.goal_pose[g]
+        d = self.distances(g)[obs_rows - self.obs_start[s]]
+        return np.stack([goal_relative(self.obs_pose[o, :2], self.obs_pose[o, 2], (gx, gz), gdir, float(dd),
+                                       success_distance) for o, dd in zip(obs_rows, d)])
+
+
+RENDER_CHUNK = 25
+"""Scenes per render task; each chunk has its own seed, so the views do not depend on the worker count."""
+
+
+def render_view_pairs(cfg, split: str, num_scenes: int, seed: int, workers: int = 1) -> ViewPairs:
+    """Render the views of the first ``num_scenes`` usable scenes of ``split`` (see the module doc),
+    in chunks of RENDER_CHUNK scenes over ``workers`` processes."""
+    from rfsg.envs.episodes import scene_indices
+
+    ec = cfg.env
+    indices = scene_indices(split, ec.num_scenes, ec.min_rooms, ec.max_rooms)
+    if num_scenes > len(indices):
+        raise ConfigError(f"split {split} has {len(indices)} usable scenes, fewer than the {num_scenes} asked for")
+    tasks = [(cfg, split, indices[i:min(i + RENDER_CHUNK, num_scenes)], [seed, i // RENDER_CHUNK])
+             for i in range(0, num_scenes, RENDER_CHUNK)]
+    if workers <= 1 or len(tasks) == 1:
+        return ViewPairs.concatenate([_render_chunk(*t) for t in tasks])
+    import multiprocessing as mp
+
+    with mp.get_context("spawn").Pool(workers) as pool:  # one GL context per process
+        return ViewPairs.concatenate(pool.starmap(_render_chunk, tasks))
+
+
+def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
+    from rfsg.envs.episodes import sample_episode
+    from rfsg.envs.imagenav import ImageNavEnv
+    from rfsg.envs.scenes import scene_of
+
+    pc, ec = cfg.pretrain, cfg.env
+    rng = np.random.default_rng(seed)
+    env = ImageNavEnv(config=ec, split=split, supervision=False, detections=False)
+
+    def render(x, z, heading):
+        env.agent.pos, env.agent.dir = np.array([x, 0.0, z]), heading
+        return env.render_obs().copy()
+
+    obs, obs_pose, obs_start, goals, goal_pose, goal_scene, dist, dist_start = [], [], [0], [], [], [], [], [0]
+    try:
+        for s, index in enumerate(indices):
+            scene = scene_of(ec.version, split, index)
+            env._load_scene(scene)
+            fields = []
+            for _ in range(pc.goals_per_scene):
+                got = sample_episode(scene, env._space, rng, "", min_distance=ec.min_goal_distance,
+                                     max_distance=ec.max_goal_distance, hfov=ec.hfov,
+                                     min_view_depth=ec.goal_view_min_depth,
+                                     goal_ok=env.goal_informative if ec.version == "v1" else None)
+                if got is None:
+                    continue
+                ep, field_ = got
+                fields.append(field_)
+                goal_pose.append((*ep.goal_xz, ep.goal_dir))
+                goal_scene.append(s)
+            poses = []
+            for (gx, gz, gdir), field_ in zip(goal_pose[len(goal_pose) - len(fields):], fields):
+                # half of them where STOP succeeds, half just beyond: the classifier's hard negatives
+                inside = (pc.near_per_goal + 1) // 2
+                for lo, hi, n in ((0.0, ec.success_distance, inside),
+                                  (ec.success_distance, pc.near_radius, pc.near_per_goal - inside)):
+                    near = field_.cells_within(lo, hi)
+                    for x, z in near[rng.choice(len(near), min(n, len(near)), replace=False)]:
+                        aligned = rng.random() < 0.5
+                        heading = gdir + rng.uniform(-math.pi / 3, math.pi / 3) if aligned else rng.uniform(-math.pi, math.pi)
+                        poses.append((x, z, heading))
+            free = env._space.centres[env._space.free]
+            for x, z in free[rng.choice(len(free), pc.far_per_scene, replace=False)]:
+                poses.append((x, z, rng.uniform(-math.pi, math.pi)))
+            obs += [render(*p) for p in poses]
+            obs_pose += poses
+            obs_start.append(len(obs))
+            for (gx, gz, gdir), field_ in zip(goal_pose[len(goal_pose) - len(fields):], fields):
+                goals.append(render(gx, gz, gdir))
+                dist.append(np.array([field_.lookup(x, z) for x, z, _ in poses], np.float32))
+                dist_start.append(dist_start[-1] + len(poses))
+    finally:
+        env.close()
+    return ViewPairs(np.stack(obs), np.array(obs_pose, np.float32), np.array(obs_start), np.stack(goals),
+                     np.array(goal_pose, np.float32), np.array(goal_scene), np.concatenate(dist), np.array(dist_start))
+
+
+def sample_batch(pairs: ViewPairs, rng: np.random.Generator, batch_goals: int, obs_per_goal: int,
+                 stop_fraction: float, success_distance: float, max_distance: float):
+    """-> (goal ids (M,), observation rows (M * K,), labels (M * K, 6)); goal i owns rows i*K:(i+1)*K."""
+    goal_ids = rng.integers(len(pairs.goals), size=batch_goals)
+    rows, labels = [], []
+    for g in goal_ids:
+        d = pairs.distances(g)
+        reachable = np.flatnonzero(np.isfinite(d) & (d <= max_distance))
+        near = np.flatnonzero(d < success_distance)
+        pick = reachable[rng.integers(len(reachable), size=obs_per_goal)]
+        if len(near):
+            stop = rng.random(obs_per_goal) < stop_fraction
+            pick[stop] = near[rng.integers(len(near), size=int(stop.sum()))]
+        r = pick + pairs.obs_start[pairs.goal_scene[g]]
+        rows.append(r)
+        labels.append(pairs.labels(g, r, success_distance))
+    return goal_ids, np.concatenate(rows), np.concatenate(labels)
+
+
+def pair_predictions(policy, pairs: ViewPairs, goal_ids, rows, device) -> torch.Tensor:
+    """The supervision head's (M * K, 6) predictions for goals ``goal_ids``, K rows each."""
+    k = len(rows) // len(goal_ids)
+    obs = {"rgb": torch.from_numpy(pairs.obs[rows]).to(device),
+           "imagegoal": torch.from_numpy(pairs.goals[goal_ids]).to(device)}
+    goal_index = torch.arange(len(goal_ids), device=device).repeat_interleave(k)
+    state = policy.encoder.initial_state(len(rows), device)
+    masks = torch.zeros(len(rows), 1, device=device)
+    visual, aux, _ = policy.encoder(obs, state, masks, with_aux=policy.training, goal_index=goal_index)
+    return policy.supervision(visual), aux
+
+
+@torch.no_grad()
+def evaluate_pairs(policy, pairs: ViewPairs, batches, device, success_distance: float) -> dict[str, float]:
+    """Held-out metrics: distance and position MAE (m), heading error (deg), STOP-success ROC-AUC and accuracy."""
+    from rfsg.detect.encoder_eval import roc_auc
+
+    was_training = policy.training
+    policy.eval()
+    preds, targets = [], []
+    for goal_ids, rows, labels in batches:
+        preds.append(pair_predictions(policy, pairs, goal_ids, rows, device)[0].float().cpu())
+        targets.append(torch.from_numpy(labels))
+    policy.train(was_training)
+    p, t = torch.cat(preds), torch.cat(targets)
+    stop = t[:, STOP_SUCCESS] > 0.5
+    yaw_err = torch.atan2(p[:, 4], p[:, 3]) - torch.atan2(t[:, 4], t[:, 3])
+    yaw_err = torch.rad2deg(torch.atan2(torch.sin(yaw_err), torch.cos(yaw_err)).abs())
+    logit = p[:, STOP_SUCCESS]
+    return {"distance_mae": float((p[:, 0] - t[:, 0]).abs().mean()),
+            "position_mae": float((p[:, 1:3] - t[:, 1:3]).abs().mean()),
+            "heading_error_deg": float(yaw_err.mean()),
+            "stop_auc": roc_auc(logit[stop].numpy(), logit[~stop].numpy()) if stop.any() and (~stop).any() else math.nan,
+            "stop_accuracy": float(((logit > 0) == stop).float().mean())}
+
+
+RENDER_KEYS = ("goals_per_scene", "near_per_goal", "near_radius", "far_per_scene")
+
+
+def _view_pairs(cfg, split: str, num_scenes: int, seed: int, data_dir: Path) -> ViewPairs:
+    """The rendered views, from the cache file named by everything that changes them, else rendered now."""
+    import dataclasses
+    import hashlib
+    import json
+
+    what = {"env": dataclasses.asdict(cfg.env), **{k: getattr(cfg.pretrain, k) for k in RENDER_KEYS},
+            "split": split, "scenes": num_scenes, "seed": seed, "chunk": RENDER_CHUNK}
+    digest = hashlib.sha1(json.dumps(what, sort_keys=True, default=str).encode()).hexdigest()[:10]
+    cache = data_dir / f"pairs_{split}_{num_scenes}_{digest}.npz"
+    if cache.is_file():
+        return ViewPairs.load(cache)
+    t0 = time.time()
+    pairs = render_view_pairs(cfg, split, num_scenes, seed, cfg.pretrain.render_workers)
+    pairs.save(cache)
+    print(f"rendered {len(pairs.obs) + len(pairs.goals)} views of {len(pairs.obs_start) - 1} {split} scenes "
+          f"({len(pairs.dist)} pairs) in {time.time() - t0:.0f} s -> {cache}", flush=True)
+    return pairs
+
+
+def pretrain(cfg, resume: bool = False) -> Path:
+    """Run the pretraining of ``cfg`` (its ``pretrain`` section) in ``train.run_dir``; -> last checkpoint."""
+    from rfsg.config import config_to_dict, resolve_device
+    from rfsg.models import build_policy
+    from rfsg.rl import checkpoint as ckpt_io
+    from rfsg.rl.logger import RunLogger
+    from rfsg.rl.trainer import check_resume_config
+
+    pc = cfg.pretrain
+    pc.validate()
+    if not cfg.model.supervision:
+        raise ConfigError("rfsg pretrain trains the goal-relative head: set model.supervision=true")
+    if cfg.model.scene_graph:
+        raise ConfigError("rfsg pretrain trains the encoder without the scene graph (it needs episodes): set "
+                          "model.scene_graph=false here; rfsg train --init-from then loads all but the graph")
+    device = resolve_device(cfg.device)
+    torch.manual_seed(cfg.seed)
+    if cfg.train.num_threads:
+        torch.set_num_threads(cfg.train.num_threads)
+    run_dir = Path(cfg.train.run_dir)
+    ckpt_dir = run_dir / "ckpt"
+    ckpt_dir.mkdir(parents=True, exist_ok=True)
+    data_dir = Path(pc.cache_dir) if pc.cache_dir else run_dir
+    data_dir.mkdir(parents=True, exist_ok=True)
+    train_pairs = _view_pairs(cfg, "train", pc.scenes, cfg.seed, data_dir)
+    val_pairs = _view_pairs(cfg, "val", pc.val_scenes, cfg.seed + 1, data_dir)
+    sd = cfg.env.success_distance
+    val_rng = np.random.default_rng(cfg.seed + 2)
+    val_batches = [sample_batch(val_pairs, val_rng, pc.batch_goals, pc.obs_per_goal, pc.stop_fraction, sd, pc.max_distance)
+                   for _ in range(pc.eval_batches)]
+
+    policy = build_policy(cfg, device=device).train()
+    optimizer = torch.optim.Adam(policy.parameters(), lr=pc.lr, eps=cfg.ppo.eps)
+    counters = {"update": 0, "frames": 0, "pairs": 0, "wall_time": 0.0}
+    latest = ckpt_dir / "latest.pt"
+    if resume:
+        if not latest.is_file():
+            raise ConfigError(f"--resume: no checkpoint at {latest}; start the run without --resume")
+        saved = ckpt_io.load_checkpoint(latest, map_location=device)
+        check_resume_config(saved["config"], cfg)
+        ckpt_io.load_model_state(policy, saved["model"], source=str(latest))
+        optimizer.load_state_dict(saved["optimizer"])
+        counters.update(saved["counters"])
+    elif any(ckpt_dir.glob("*.pt")):
+        raise ConfigError(f"{ckpt_dir} already holds checkpoints: pass --resume to continue that run, "
+                          "or choose another train.run_dir")
+    (run_dir / "config.yaml").write_text(__import__("yaml").safe_dump(config_to_dict(cfg), sort_keys=False))
+    counters["frames"] = len(train_pairs.obs) + len(train_pairs.goals)
+    log = RunLogger(run_dir, pc.steps, counters["update"], enabled=True, progress=False)
+
+    def save() -> Path:
+        payload = {"model": policy.state_dict(), "optimizer": optimizer.state_dict(), "config": config_to_dict(cfg),
+                   "counters": dict(counters), "git_revision": ckpt_io.git_revision()}
+        return ckpt_io.save_checkpoint(payload, ckpt_dir, int(counters["update"]), cfg.train.keep_checkpoints)
+
+    path = latest
+    t_last, running = time.time(), {}
+    while counters["update"] < pc.steps:
+        step = int(counters["update"])
+        # The batch depends on (seed, step) only, so a resumed run draws the same batches.
+        goal_ids, rows, labels = sample_batch(train_pairs, np.random.default_rng([cfg.seed, step]), pc.batch_goals,
+                                              pc.obs_per_goal, pc.stop_fraction, sd, pc.max_distance)
+        for group in optimizer.param_groups:  # linear warm-up, then cosine decay to 10%
+            warm = min(1.0, (step + 1) / max(pc.warmup_steps, 1))
+            group["lr"] = pc.lr * warm * (0.55 + 0.45 * math.cos(math.pi * step / pc.steps))
+        pred, aux = pair_predictions(policy, train_pairs, goal_ids, rows, device)
+        losses = supervision_loss(pred, torch.from_numpy(labels).to(device))
+        if aux is not None:
+            losses["distill"] = aux
+        loss = sum(losses.values())
+        if not torch.isfinite(loss):
+            raise FloatingPointError(f"pretraining loss is {loss.item()} at step {step}: lower pretrain.lr")
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(policy.parameters(), cfg.ppo.max_grad_norm)
+        optimizer.step()
+        now = time.time()
+        counters["wall_time"] += now - t_last
+        t_last = now
+        counters["update"] = step + 1
+        counters["pairs"] += len(rows)
+        for k, v in losses.items():
+            running[k] = running.get(k, 0.0) + v.item()
+        done = counters["update"]
+        if done % pc.eval_interval == 0 or done == pc.steps:
+            values = {f"loss/{k}": v / pc.eval_interval for k, v in running.items()}
+            values.update({f"val/{k}": v for k, v in evaluate_pairs(policy, val_pairs, val_batches, device, sd).items()})
+            values["perf/pairs_per_s"] = counters["pairs"] / max(counters["wall_time"], 1e-9)
+            log.scalars(done, int(counters["pairs"]), values)
+            print(f"step {done}/{pc.steps} " + " ".join(f"{k.split('/')[1]} {v:.3f}" for k, v in values.items()), flush=True)
+            running = {}
+        if done % pc.checkpoint_interval == 0 or done == pc.steps:
+            path = save()
+    log.close()
+    return path

@@ -1,0 +1,141 @@
+"""rfsg pretrain: rendered view pairs, their labels, the batch sampler, learning, resume and init-from."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from rfsg.config import ConfigError, load_config
+from rfsg.rl.pretrain import ViewPairs, evaluate_pairs, pretrain, render_view_pairs, sample_batch
+
+# Two v1 train scenes at 64 px, small enough to render in a few seconds.
+TINY = ["env.version=v1", "env.resolution=64", "env.num_actions=4", "env.detections=false", "model.fusion=film",
+        "model.scene_graph=false", "model.distill=false", "model.supervision=true", "train.num_threads=1",
+        "pretrain.scenes=2", "pretrain.val_scenes=1", "pretrain.goals_per_scene=3", "pretrain.near_per_goal=3",
+        "pretrain.far_per_scene=8", "pretrain.batch_goals=4", "pretrain.obs_per_goal=4", "pretrain.eval_batches=2",
+        "pretrain.warmup_steps=1"]
+
+
+@pytest.fixture(scope="module")
+def pairs(tmp_path_factory):
+    cfg = load_config(None, TINY)
+    return render_view_pairs(cfg, "train", 2, seed=0)
+
+
+def test_distances_and_labels_match_the_env(pairs):
+    """Every stored distance is the env's geodesic distance from the observation pose to the goal,
+    and the labels are goal_relative of the two poses."""
+    from rfsg.envs.episodes import scene_indices
+    from rfsg.envs.imagenav import ImageNavEnv
+    from rfsg.envs.scenes import scene_of
+
+    ec = load_config(None, TINY).env
+    env = ImageNavEnv(split="train", config=ec)
+    indices = scene_indices("train", ec.num_scenes, ec.min_rooms, ec.max_rooms)
+    try:
+        for g in range(len(pairs.goals)):
+            s = pairs.goal_scene[g]
+            env._load_scene(scene_of("v1", "train", indices[s]))
+            gx, gz, gdir = pairs.goal_pose[g]
+            field_ = env._space.distance_field(float(gx), float(gz))
+            rows = np.arange(pairs.obs_start[s], pairs.obs_start[s + 1])
+            want = [field_.lookup(float(x), float(z)) for x, z, _ in pairs.obs_pose[rows]]
+            # the sampler seeds its field at the unrounded cell centre: equal up to a few cm far away
+            np.testing.assert_allclose(pairs.distances(g), want, rtol=1e-5, atol=0.1)
+            lab = pairs.labels(g, rows, 1.0)
+            np.testing.assert_array_equal(lab[:, 5], (pairs.distances(g) < 1.0).astype(np.float32))
+            # forward/left: the goal in the agent frame has the straight-line distance
+            straight = np.hypot(pairs.obs_pose[rows, 0] - gx, pairs.obs_pose[rows, 1] - gz)
+            np.testing.assert_allclose(np.hypot(lab[:, 1], lab[:, 2]), straight, rtol=1e-4, atol=1e-5)
+            # the goal image is the view rendered at the goal pose (stored in float32: a pixel may differ by 1)
+            env.agent.pos, env.agent.dir = np.array([gx, 0.0, gz]), float(gdir)
+            diff = np.abs(env.render_obs().astype(int) - pairs.goals[g])
+            assert diff.max() <= 2 and (diff > 0).mean() < 0.01
+    finally:
+        env.close()
+
+
+def test_every_goal_has_observations_within_success_distance(pairs):
+    assert len(pairs.goals) >= 4
+    for g in range(len(pairs.goals)):
+        assert (pairs.distances(g) < 1.0).any()
+
+
+def test_batches_hold_the_stop_fraction_and_stay_in_the_goal_scene(pairs):
+    rng = np.random.default_rng(0)
+    stops, n = 0, 0
+    for _ in range(200):
+        goals, rows, labels = sample_batch(pairs, rng, 4, 8, 0.4, 1.0, 8.0)
+        assert rows.shape == (32,) and labels.shape == (32, 6)
+        scenes = np.searchsorted(pairs.obs_start, rows, side="right") - 1
+        np.testing.assert_array_equal(scenes, np.repeat(pairs.goal_scene[goals], 8))
+        assert np.all(labels[:, 0] <= 8.0)
+        stops += labels[:, 5].sum()
+        n += len(labels)
+    # a 0.4 draw from the near set, plus the uniform draws that land within 1 m by chance
+    assert 0.4 <= stops / n <= 0.6
+
+
+def test_save_load_round_trip(pairs, tmp_path):
+    pairs.save(tmp_path / "p.npz")
+    back = ViewPairs.load(tmp_path / "p.npz")
+    for k in ViewPairs.__dataclass_fields__:
+        np.testing.assert_array_equal(getattr(back, k), getattr(pairs, k))
+
+
+def _cfg(tmp_path, *extra):
+    return load_config(None, [*TINY, f"train.run_dir={tmp_path}", *extra])
+
+
+@pytest.mark.parametrize("override, match", [("model.scene_graph=true", "model.scene_graph=false"),
+                                             ("model.supervision=false", "model.supervision=true"),
+                                             ("pretrain.stop_fraction=1.5", "stop_fraction")])
+def test_bad_config_is_named(tmp_path, override, match):
+    with pytest.raises(ConfigError, match=match):
+        pretrain(_cfg(tmp_path, override))
+
+
+def test_pretraining_learns_and_resumes_exactly(tmp_path):
+    """Held-out distance error falls below its value at initialisation; a run killed after 15 steps and
+    resumed ends with the same weights as one that ran 30 steps straight."""
+    from rfsg.models import build_policy
+    from rfsg.rl.checkpoint import load_checkpoint
+
+    common = ["pretrain.steps=30", "pretrain.eval_interval=15", "pretrain.checkpoint_interval=15",
+              "pretrain.lr=2e-3", f"pretrain.cache_dir={tmp_path / 'cache'}"]
+    straight = load_checkpoint(pretrain(_cfg(tmp_path / "a", *common)))
+    # the same run killed between its checkpoints at steps 15 and 30: latest.pt is still step 15
+    cfg_b = _cfg(tmp_path / "b", *common)
+    pretrain(cfg_b)
+    ckpt = tmp_path / "b" / "ckpt"
+    (ckpt / "ckpt.0000030.pt").unlink()
+    (ckpt / "latest.pt").unlink()
+    (ckpt / "latest.pt").write_bytes((ckpt / "ckpt.0000015.pt").read_bytes())
+    resumed = load_checkpoint(pretrain(cfg_b, resume=True))
+    assert resumed["counters"]["update"] == 30
+    for k, v in straight["model"].items():
+        torch.testing.assert_close(resumed["model"][k], v, rtol=0, atol=0, msg=k)
+
+    cfg = _cfg(tmp_path / "a", *common)
+    val = ViewPairs.load(next((tmp_path / "cache").glob("pairs_val_*.npz")))
+    batches = [sample_batch(val, np.random.default_rng(i), 4, 4, 0.35, 1.0, 8.0) for i in range(4)]
+    fresh = build_policy(cfg, device="cpu")
+    before = evaluate_pairs(fresh, val, batches, "cpu", 1.0)
+    trained = build_policy(cfg, device="cpu")
+    trained.load_state_dict(straight["model"])
+    after = evaluate_pairs(trained, val, batches, "cpu", 1.0)
+    assert after["distance_mae"] < 0.8 * before["distance_mae"], (before, after)
+    assert math.isfinite(after["stop_auc"])
+
+
+def test_train_init_from_loads_the_pretrained_encoder(tmp_path):
+    from rfsg.rl.checkpoint import init_from
+    from rfsg.models import build_policy
+
+    path = pretrain(_cfg(tmp_path, "pretrain.steps=2", "pretrain.eval_interval=1", "pretrain.checkpoint_interval=2"))
+    policy = build_policy(load_config(None, [*TINY]), device="cpu")
+    loaded, skipped = init_from(policy, path)
+    assert any(k.startswith("encoder.obs.") for k in loaded)
+    assert any(k.startswith("supervision.") for k in loaded)
+    assert all(k.split(" ")[0].startswith(("actor.", "prev_action")) for k in skipped)
