@@ -122,6 +122,9 @@ class PretrainConfig:
     """Optimizer steps."""
     lr: float = 1.0e-3
     """Peak Adam learning rate (linear warm-up, then cosine decay to 10%); grad clip is ppo.max_grad_norm."""
+    action_coef: float = 1.0
+    """Weight of the cross-entropy of the policy's first action (zero GRU state) against the expert's
+    (0: train the encoder and supervision head only, the GRU and actor stay at their initialisation)."""
     warmup_steps: int = 100
     eval_interval: int = 250
     eval_batches: int = 16

@@ -11,11 +11,14 @@ NRNS-style "how far, which way, am I there" supervision (Hahn et al. 2021):
 - observation views are drawn near each goal (half within the success distance, half out to
   ``near_radius``; half of them facing roughly the goal's way) and uniformly over free space, and every observation of a scene is paired with
   every goal of the scene: G x M labelled pairs from G + M renders;
+- each pair is also labelled with the shortest-path expert's action from the observation pose, and
+  the policy (GRU from a zero state, no previous action, actor) is trained to take it: the pair as
+  the first step of an episode (``pretrain.action_coef``);
 - a batch is ``batch_goals`` goals with ``obs_per_goal`` observations each, a ``stop_fraction`` of
   them within the success distance; the goal stream runs once per goal (``goal_index``).
 
-The result is a checkpoint that ``rfsg train --init-from`` reads: every tensor but the GRU, the
-heads and the previous-action embedding, which stay at their initialisation.
+The result is a checkpoint that ``rfsg train --init-from`` reads (``train.init_keep_actions=true``
+keeps the actor and previous-action embedding too); the critic is not trained here.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+import torch.nn.functional as F
 
 from rfsg.envs.supervision import goal_relative
 from rfsg.errors import ConfigError
@@ -38,7 +42,8 @@ class ViewPairs:
     """Rendered views of some scenes and the geodesic distance of every (goal, observation) pair.
 
     Observations of scene ``s`` are rows ``obs_start[s]:obs_start[s + 1]``; goal ``g`` (of scene
-    ``goal_scene[g]``) has the distances to them in ``dist[dist_start[g]:dist_start[g + 1]]``."""
+    ``goal_scene[g]``) has the distances to them, and the expert's action at them, in
+    ``dist[dist_start[g]:dist_start[g + 1]]`` and ``action[...]``."""
 
     obs: np.ndarray         # (N, H, W, 3) uint8
     obs_pose: np.ndarray    # (N, 3) x, z, heading
@@ -47,6 +52,7 @@ class ViewPairs:
     goal_pose: np.ndarray   # (G, 3)
     goal_scene: np.ndarray  # (G,)
     dist: np.ndarray        # (sum over goals of its scene's observation count,) float32, inf = unreachable
+    action: np.ndarray      # like dist, int8: the shortest-path expert's action from the observation pose
     dist_start: np.ndarray  # (G + 1,)
 
     def save(self, path: str | Path) -> None:
@@ -70,11 +76,16 @@ class ViewPairs:
                    np.concatenate([[0]] + [p.obs_start[1:] + o for p, o in zip(parts, obs_off)]),
                    np.concatenate([p.goals for p in parts]), np.concatenate([p.goal_pose for p in parts]),
                    np.concatenate([p.goal_scene + o for p, o in zip(parts, scene_off)]),
-                   np.concatenate([p.dist for p in parts]),
+                   np.concatenate([p.dist for p in parts]), np.concatenate([p.action for p in parts]),
                    np.concatenate([[0]] + [p.dist_start[1:] + o for p, o in zip(parts, dist_off)]))
 
     def distances(self, g: int) -> np.ndarray:
         return self.dist[self.dist_start[g]:self.dist_start[g + 1]]
+
+    def actions(self, g: int, obs_rows: np.ndarray) -> np.ndarray:
+        """The expert's action at observation rows ``obs_rows`` towards goal ``g`` -> (K,) int64."""
+        seg = self.action[self.dist_start[g]:self.dist_start[g + 1]]
+        return seg[obs_rows - self.obs_start[self.goal_scene[g]]].astype(np.int64)
 
     def labels(self, g: int, obs_rows: np.ndarray, success_distance: float) -> np.ndarray:
         """``goal_relative`` of observation rows ``obs_rows`` (of goal ``g``'s scene) -> (K, 6)."""
@@ -121,7 +132,15 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
         env.agent.pos, env.agent.dir = np.array([x, 0.0, z]), heading
         return env.render_obs().copy()
 
-    obs, obs_pose, obs_start, goals, goal_pose, goal_scene, dist, dist_start = [], [], [0], [], [], [], [], [0]
+    def expert(field_, x, z, heading):
+        """The env's oracle_action at a pose with no visit history (the first step of an episode)."""
+        env._field, env._visits = field_, {}
+        env.agent.pos, env.agent.dir = np.array([x, 0.0, z]), heading
+        env._distance = field_.lookup(x, z)
+        return env.oracle_action(ec.expert_stop_distance or None)
+
+    obs, obs_pose, obs_start, goals, goal_pose, goal_scene = [], [], [0], [], [], []
+    dist, action, dist_start = [], [], [0]
     try:
         for s, index in enumerate(indices):
             scene = scene_of(ec.version, split, index)
@@ -158,18 +177,21 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
             for (gx, gz, gdir), field_ in zip(goal_pose[len(goal_pose) - len(fields):], fields):
                 goals.append(render(gx, gz, gdir))
                 dist.append(np.array([field_.lookup(x, z) for x, z, _ in poses], np.float32))
+                action.append(np.array([expert(field_, *p) for p in poses], np.int8))
                 dist_start.append(dist_start[-1] + len(poses))
     finally:
         env.close()
     return ViewPairs(np.stack(obs), np.array(obs_pose, np.float32), np.array(obs_start), np.stack(goals),
-                     np.array(goal_pose, np.float32), np.array(goal_scene), np.concatenate(dist), np.array(dist_start))
+                     np.array(goal_pose, np.float32), np.array(goal_scene), np.concatenate(dist), np.concatenate(action),
+                     np.array(dist_start))
 
 
 def sample_batch(pairs: ViewPairs, rng: np.random.Generator, batch_goals: int, obs_per_goal: int,
                  stop_fraction: float, success_distance: float, max_distance: float):
-    """-> (goal ids (M,), observation rows (M * K,), labels (M * K, 6)); goal i owns rows i*K:(i+1)*K."""
+    """-> (goal ids (M,), observation rows (M * K,), goal_relative labels (M * K, 6), expert actions
+    (M * K,)); goal i owns rows i*K:(i+1)*K."""
     goal_ids = rng.integers(len(pairs.goals), size=batch_goals)
-    rows, labels = [], []
+    rows, labels, actions = [], [], []
     for g in goal_ids:
         d = pairs.distances(g)
         reachable = np.flatnonzero(np.isfinite(d) & (d <= max_distance))
@@ -181,32 +203,40 @@ def sample_batch(pairs: ViewPairs, rng: np.random.Generator, batch_goals: int, o
         r = pick + pairs.obs_start[pairs.goal_scene[g]]
         rows.append(r)
         labels.append(pairs.labels(g, r, success_distance))
-    return goal_ids, np.concatenate(rows), np.concatenate(labels)
+        actions.append(pairs.actions(g, r))
+    return goal_ids, np.concatenate(rows), np.concatenate(labels), np.concatenate(actions)
 
 
-def pair_predictions(policy, pairs: ViewPairs, goal_ids, rows, device) -> torch.Tensor:
-    """The supervision head's (M * K, 6) predictions for goals ``goal_ids``, K rows each."""
+def pair_predictions(policy, pairs: ViewPairs, goal_ids, rows, device):
+    """Each pair as the first step of an episode (zero GRU state, no previous action), for goals
+    ``goal_ids`` with K rows each -> (supervision head (M * K, 6), action logits (M * K, A), the
+    policy's auxiliary loss or None)."""
     k = len(rows) // len(goal_ids)
     obs = {"rgb": torch.from_numpy(pairs.obs[rows]).to(device),
            "imagegoal": torch.from_numpy(pairs.goals[goal_ids]).to(device)}
     goal_index = torch.arange(len(goal_ids), device=device).repeat_interleave(k)
-    state = policy.encoder.initial_state(len(rows), device)
+    state = policy.initial_state(len(rows), device)
     masks = torch.zeros(len(rows), 1, device=device)
-    visual, aux, _ = policy.encoder(obs, state, masks, with_aux=policy.training, goal_index=goal_index)
-    return policy.supervision(visual), aux
+    prev = torch.zeros(len(rows), 1, dtype=torch.long, device=device)
+    x, aux, _, visual = policy._core_input(obs, state, prev, masks, policy.training, goal_index)
+    out, _ = policy.core.step(x, state["rnn"], masks)
+    return policy.supervision(visual), policy.action_logits(out, visual), aux
 
 
 @torch.no_grad()
 def evaluate_pairs(policy, pairs: ViewPairs, batches, device, success_distance: float) -> dict[str, float]:
-    """Held-out metrics: distance and position MAE (m), heading error (deg), STOP-success ROC-AUC and accuracy."""
+    """Held-out metrics: distance and position MAE (m), heading error (deg), STOP-success ROC-AUC and
+    accuracy, and the agreement of the greedy first action with the expert's."""
     from rfsg.detect.encoder_eval import roc_auc
 
     was_training = policy.training
     policy.eval()
-    preds, targets = [], []
-    for goal_ids, rows, labels in batches:
-        preds.append(pair_predictions(policy, pairs, goal_ids, rows, device)[0].float().cpu())
+    preds, targets, agree = [], [], []
+    for goal_ids, rows, labels, actions in batches:
+        sup, logits, _ = pair_predictions(policy, pairs, goal_ids, rows, device)
+        preds.append(sup.float().cpu())
         targets.append(torch.from_numpy(labels))
+        agree.append(logits.argmax(-1).cpu() == torch.from_numpy(actions))
     policy.train(was_training)
     p, t = torch.cat(preds), torch.cat(targets)
     stop = t[:, STOP_SUCCESS] > 0.5
@@ -217,7 +247,8 @@ def evaluate_pairs(policy, pairs: ViewPairs, batches, device, success_distance: 
             "position_mae": float((p[:, 1:3] - t[:, 1:3]).abs().mean()),
             "heading_error_deg": float(yaw_err.mean()),
             "stop_auc": roc_auc(logit[stop].numpy(), logit[~stop].numpy()) if stop.any() and (~stop).any() else math.nan,
-            "stop_accuracy": float(((logit > 0) == stop).float().mean())}
+            "stop_accuracy": float(((logit > 0) == stop).float().mean()),
+            "action_accuracy": float(torch.cat(agree).float().mean())}
 
 
 RENDER_KEYS = ("goals_per_scene", "near_per_goal", "near_radius", "far_per_scene")
@@ -230,7 +261,7 @@ def _view_pairs(cfg, split: str, num_scenes: int, seed: int, data_dir: Path) -> 
     import json
 
     what = {"env": dataclasses.asdict(cfg.env), **{k: getattr(cfg.pretrain, k) for k in RENDER_KEYS},
-            "split": split, "scenes": num_scenes, "seed": seed, "chunk": RENDER_CHUNK}
+            "split": split, "scenes": num_scenes, "seed": seed, "chunk": RENDER_CHUNK, "fields": list(ViewPairs.__dataclass_fields__)}
     digest = hashlib.sha1(json.dumps(what, sort_keys=True, default=str).encode()).hexdigest()[:10]
     cache = data_dir / f"pairs_{split}_{num_scenes}_{digest}.npz"
     if cache.is_file():
@@ -303,13 +334,15 @@ def pretrain(cfg, resume: bool = False) -> Path:
     while counters["update"] < pc.steps:
         step = int(counters["update"])
         # The batch depends on (seed, step) only, so a resumed run draws the same batches.
-        goal_ids, rows, labels = sample_batch(train_pairs, np.random.default_rng([cfg.seed, step]), pc.batch_goals,
+        goal_ids, rows, labels, actions = sample_batch(train_pairs, np.random.default_rng([cfg.seed, step]), pc.batch_goals,
                                               pc.obs_per_goal, pc.stop_fraction, sd, pc.max_distance)
         for group in optimizer.param_groups:  # linear warm-up, then cosine decay to 10%
             warm = min(1.0, (step + 1) / max(pc.warmup_steps, 1))
             group["lr"] = pc.lr * warm * (0.55 + 0.45 * math.cos(math.pi * step / pc.steps))
-        pred, aux = pair_predictions(policy, train_pairs, goal_ids, rows, device)
+        pred, logits, aux = pair_predictions(policy, train_pairs, goal_ids, rows, device)
         losses = supervision_loss(pred, torch.from_numpy(labels).to(device))
+        if pc.action_coef:
+            losses["action"] = pc.action_coef * F.cross_entropy(logits.float(), torch.from_numpy(actions).to(device))
         if aux is not None:
             losses["distill"] = aux
         loss = sum(losses.values())

@@ -56,6 +56,36 @@ def test_distances_and_labels_match_the_env(pairs):
         env.close()
 
 
+def test_actions_are_the_experts_first_action_of_an_episode(pairs):
+    """An episode from each observation pose to each goal: the env's oracle, right after reset, takes
+    the stored action (the env seeds its field at the rounded goal position: a rare tie may flip)."""
+    from rfsg.envs.episodes import GOAL_ROTATION, Episode, scene_indices, yaw_quaternion
+    from rfsg.envs.imagenav import ImageNavEnv
+    from rfsg.envs.scenes import scene_of
+
+    ec = load_config(None, TINY).env
+    indices = scene_indices("train", ec.num_scenes, ec.min_rooms, ec.max_rooms)
+    env = ImageNavEnv(split="train", config=ec)
+    same = n = 0
+    try:
+        for g in range(len(pairs.goals)):
+            s = pairs.goal_scene[g]
+            gx, gz, gdir = (float(v) for v in pairs.goal_pose[g])
+            rows = np.arange(pairs.obs_start[s], pairs.obs_start[s + 1])
+            stored = pairs.actions(g, rows)
+            for row, want in zip(rows, stored):
+                x, z, h = (float(v) for v in pairs.obs_pose[row])
+                ep = Episode("t", scene_of("v1", "train", indices[s]).scene_id, [x, 0.0, z], yaw_quaternion(h),
+                             [{"position": [gx, 0.0, gz]}], {GOAL_ROTATION: yaw_quaternion(gdir)})
+                env.reset(seed=0, options={"episode": ep})
+                same += env.oracle_action() == want
+                n += 1
+    finally:
+        env.close()
+    assert n > 50 and same / n >= 0.95
+    assert {0, 1} <= set(pairs.action.tolist())  # STOP near the goals, FORWARD elsewhere
+
+
 def test_every_goal_has_observations_within_success_distance(pairs):
     assert len(pairs.goals) >= 4
     for g in range(len(pairs.goals)):
@@ -66,8 +96,8 @@ def test_batches_hold_the_stop_fraction_and_stay_in_the_goal_scene(pairs):
     rng = np.random.default_rng(0)
     stops, n = 0, 0
     for _ in range(200):
-        goals, rows, labels = sample_batch(pairs, rng, 4, 8, 0.4, 1.0, 8.0)
-        assert rows.shape == (32,) and labels.shape == (32, 6)
+        goals, rows, labels, actions = sample_batch(pairs, rng, 4, 8, 0.4, 1.0, 8.0)
+        assert rows.shape == (32,) and labels.shape == (32, 6) and actions.shape == (32,)
         scenes = np.searchsorted(pairs.obs_start, rows, side="right") - 1
         np.testing.assert_array_equal(scenes, np.repeat(pairs.goal_scene[goals], 8))
         assert np.all(labels[:, 0] <= 8.0)
@@ -126,6 +156,7 @@ def test_pretraining_learns_and_resumes_exactly(tmp_path):
     trained.load_state_dict(straight["model"])
     after = evaluate_pairs(trained, val, batches, "cpu", 1.0)
     assert after["distance_mae"] < 0.8 * before["distance_mae"], (before, after)
+    assert after["action_accuracy"] > before["action_accuracy"], (before, after)
     assert math.isfinite(after["stop_auc"])
 
 
