@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 import torch
 import torch.nn.functional as F
+import yaml
 
 from rfsg.envs.supervision import goal_relative
 from rfsg.errors import ConfigError
@@ -320,7 +321,7 @@ def pretrain(cfg, resume: bool = False) -> Path:
     elif any(ckpt_dir.glob("*.pt")):
         raise ConfigError(f"{ckpt_dir} already holds checkpoints: pass --resume to continue that run, "
                           "or choose another train.run_dir")
-    (run_dir / "config.yaml").write_text(__import__("yaml").safe_dump(config_to_dict(cfg), sort_keys=False))
+    (run_dir / "config.yaml").write_text(yaml.safe_dump(config_to_dict(cfg), sort_keys=False))
     counters["frames"] = len(train_pairs.obs) + len(train_pairs.goals)
     log = RunLogger(run_dir, pc.steps, counters["update"], enabled=True, progress=False)
 
