@@ -146,20 +146,17 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
         for s, index in enumerate(indices):
             scene = scene_of(ec.version, split, index)
             env._load_scene(scene)
-            fields = []
+            scene_goals = []  # ((x, z, heading), distance field)
             for _ in range(pc.goals_per_scene):
                 got = sample_episode(scene, env._space, rng, "", min_distance=ec.min_goal_distance,
                                      max_distance=ec.max_goal_distance, hfov=ec.hfov,
                                      min_view_depth=ec.goal_view_min_depth,
                                      goal_ok=env.goal_informative if ec.version == "v1" else None)
-                if got is None:
-                    continue
-                ep, field_ = got
-                fields.append(field_)
-                goal_pose.append((*ep.goal_xz, ep.goal_dir))
-                goal_scene.append(s)
+                if got is not None:
+                    ep, field_ = got
+                    scene_goals.append(((*ep.goal_xz, ep.goal_dir), field_))
             poses = []
-            for (gx, gz, gdir), field_ in zip(goal_pose[len(goal_pose) - len(fields):], fields):
+            for (gx, gz, gdir), field_ in scene_goals:
                 # half of them where STOP succeeds, half just beyond: the classifier's hard negatives
                 inside = (pc.near_per_goal + 1) // 2
                 for lo, hi, n in ((0.0, ec.success_distance, inside),
@@ -175,8 +172,10 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
             obs += [render(*p) for p in poses]
             obs_pose += poses
             obs_start.append(len(obs))
-            for (gx, gz, gdir), field_ in zip(goal_pose[len(goal_pose) - len(fields):], fields):
-                goals.append(render(gx, gz, gdir))
+            for pose, field_ in scene_goals:
+                goal_pose.append(pose)
+                goal_scene.append(s)
+                goals.append(render(*pose))
                 dist.append(np.array([field_.lookup(x, z) for x, z, _ in poses], np.float32))
                 action.append(np.array([expert(field_, *p) for p in poses], np.int8))
                 dist_start.append(dist_start[-1] + len(poses))
@@ -281,7 +280,7 @@ def pretrain(cfg, resume: bool = False) -> Path:
     from rfsg.models import build_policy
     from rfsg.rl import checkpoint as ckpt_io
     from rfsg.rl.logger import RunLogger
-    from rfsg.rl.trainer import check_resume_config
+    from rfsg.rl.trainer import run_checkpoint
 
     pc = cfg.pretrain
     pc.validate()
@@ -309,18 +308,10 @@ def pretrain(cfg, resume: bool = False) -> Path:
     policy = build_policy(cfg, device=device).train()
     optimizer = torch.optim.Adam(policy.parameters(), lr=pc.lr, eps=cfg.ppo.eps)
     counters = {"update": 0, "frames": 0, "pairs": 0, "wall_time": 0.0}
-    latest = ckpt_dir / "latest.pt"
-    if resume:
-        if not latest.is_file():
-            raise ConfigError(f"--resume: no checkpoint at {latest}; start the run without --resume")
-        saved = ckpt_io.load_checkpoint(latest, map_location=device)
-        check_resume_config(saved["config"], cfg)
-        ckpt_io.load_model_state(policy, saved["model"], source=str(latest))
+    saved = run_checkpoint(ckpt_dir, cfg, resume, policy, device)
+    if saved is not None:
         optimizer.load_state_dict(saved["optimizer"])
         counters.update(saved["counters"])
-    elif any(ckpt_dir.glob("*.pt")):
-        raise ConfigError(f"{ckpt_dir} already holds checkpoints: pass --resume to continue that run, "
-                          "or choose another train.run_dir")
     (run_dir / "config.yaml").write_text(yaml.safe_dump(config_to_dict(cfg), sort_keys=False))
     counters["frames"] = len(train_pairs.obs) + len(train_pairs.goals)
     log = RunLogger(run_dir, pc.steps, counters["update"], enabled=True, progress=False)
@@ -330,7 +321,7 @@ def pretrain(cfg, resume: bool = False) -> Path:
                    "counters": dict(counters), "git_revision": ckpt_io.git_revision()}
         return ckpt_io.save_checkpoint(payload, ckpt_dir, int(counters["update"]), cfg.train.keep_checkpoints)
 
-    path = latest
+    path = ckpt_dir / "latest.pt"
     t_last, running = time.time(), {}
     while counters["update"] < pc.steps:
         step = int(counters["update"])

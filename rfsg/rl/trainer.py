@@ -76,6 +76,23 @@ def check_resume_config(saved: dict, cfg: Config) -> None:
                           + "\nResume with the same config, or start a new run_dir (use --init-from to fine-tune).")
 
 
+def run_checkpoint(ckpt_dir: Path, cfg: Config, resume: bool, policy: nn.Module, device) -> dict | None:
+    """With ``resume``: load ``ckpt_dir/latest.pt`` into ``policy`` after checking its config against
+    ``cfg``, and return it. Without: refuse a ``ckpt_dir`` that already holds checkpoints; None."""
+    latest = ckpt_dir / "latest.pt"
+    if resume:
+        if not latest.is_file():
+            raise ConfigError(f"--resume: no checkpoint at {latest}; start the run without --resume")
+        saved = ckpt_io.load_checkpoint(latest, map_location=device)
+        check_resume_config(saved["config"], cfg)
+        ckpt_io.load_model_state(policy, saved["model"], source=str(latest))
+        return saved
+    if ckpt_dir.is_dir() and any(ckpt_dir.glob("*.pt")):
+        raise ConfigError(f"{ckpt_dir} already holds checkpoints: pass --resume to continue that run, "
+                          "or choose another train.run_dir")
+    return None
+
+
 def reset_critic(policy: nn.Module) -> None:
     """Orthogonal gain 1, bias 0, as after the official pretrained load (``reset_critic: True``)."""
     if hasattr(policy, "reset_critic"):
@@ -139,21 +156,13 @@ class Trainer:
 
     # ----------------------------------------------------------------------------------------- state
     def _load(self, resume: bool) -> dict | None:
-        latest = self.ckpt_dir / "latest.pt"
-        if resume:
-            if not latest.is_file():
-                raise ConfigError(f"--resume: no checkpoint at {latest}; start the run without --resume")
-            saved = ckpt_io.load_checkpoint(latest, map_location=self.device)
-            check_resume_config(saved["config"], self.cfg)
+        saved = run_checkpoint(self.ckpt_dir, self.cfg, resume, self.policy, self.device)
+        if saved is not None:
             if len(saved["rng"]) != self.info.world_size:
                 raise ConfigError(f"--resume: the run had {len(saved['rng'])} workers, now {self.info.world_size}")
-            ckpt_io.load_model_state(self.policy, saved["model"], source=str(latest))
             self.counters.update(saved["counters"])
             self.window.load_state_dict(saved["window"])
             return saved
-        if self.ckpt_dir.is_dir() and any(self.ckpt_dir.glob("*.pt")):
-            raise ConfigError(f"{self.ckpt_dir} already holds checkpoints: pass --resume to continue that run, "
-                              "or choose another train.run_dir")
         if self.cfg.train.init_from:
             skip = () if self.cfg.train.init_keep_actions else ckpt_io.ACTION_DEPENDENT
             loaded, skipped = ckpt_io.init_from(self.policy, self.cfg.train.init_from, skip=skip)
