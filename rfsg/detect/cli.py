@@ -33,6 +33,12 @@ def register(sub) -> None:
     )
     export.add_argument("--from-checkpoint", required=True, dest="checkpoint", help="a policy checkpoint (.pt)")
     export.add_argument("--out", required=True, help="where to write the node-encoder file")
+    export.add_argument("--center-frames", type=int, default=2000,
+                        help="views of --center-split rendered to measure the mean feature that the graph subtracts "
+                        "(model.node_center); 0 = none, raw cosines (default 2000)")
+    export.add_argument("--center-split", default="train", help="scene split of those views (default train)")
+    export.add_argument("--version", default=None, choices=("v0", "v1"),
+                        help="benchmark version of those views (default: the checkpoint's env.version)")
     export.set_defaults(func=_encoder_export)
     ev = enc_sub.add_parser(
         "eval",
@@ -77,8 +83,23 @@ def _encoder_export(args) -> int:
         from rfsg.config import ConfigError
 
         raise ConfigError(f"checkpoint not found: {args.checkpoint} (train one with `rfsg train`)")
-    policy, _ = load_policy(args.checkpoint, device="cpu")
-    export_node_encoder(policy, args.out, source=str(Path(args.checkpoint).resolve()))
+    if args.center_frames < 0 or args.center_frames % 2:
+        from rfsg.config import ConfigError
+
+        raise ConfigError(f"--center-frames must be an even number >= 0 (views come in pairs), got {args.center_frames}")
+    policy, cfg = load_policy(args.checkpoint, device="cpu")
+    frames = None
+    if args.center_frames:
+        import torch
+
+        from rfsg.detect.encoder_eval import render_pairs
+
+        version = args.version or cfg.env.version
+        images, _, _ = render_pairs(args.center_split, args.center_frames // 2, cfg.env.resolution, seed=1,
+                                    version=version)
+        frames = torch.from_numpy(images.reshape(-1, *images.shape[2:]))
+        print(f"mean feature over {len(frames)} {version} {args.center_split} views at {cfg.env.resolution} px")
+    export_node_encoder(policy, args.out, source=str(Path(args.checkpoint).resolve()), frames=frames)
     print(f"wrote the node encoder of {args.checkpoint} to {args.out}; use it as model.node_encoder={args.out}")
     return 0
 
@@ -91,12 +112,16 @@ def _encoder_eval(args) -> int:
     encoders = {f"random (seed {args.random_seed})": load_encoder(None, args.random_seed)}
     for path in args.encoders:
         encoders[path] = load_encoder(path)
+        if encoders[path].feature_mean.abs().sum() > 0:
+            encoders[f"{path} (raw, node_center=false)"] = load_encoder(path)
+            encoders[f"{path} (raw, node_center=false)"].center = False
     report = evaluate(encoders, args.split, args.pairs, args.resolution, args.seed, args.version)
     print(f"{report['pairs']} pairs ({report['positives']} positives), {report['version']} split {report['split']}, "
           f"{report['resolution']} px, seed {report['seed']}")
-    print(f"{'encoder':<40} {'ROC-AUC':>8} {'cos +':>7} {'cos -':>7}")
+    print(f"{'encoder':<40} {'ROC-AUC':>8} {'cos +':>7} {'cos -':>7} {'cos std':>8}")
     for name, r in report["encoders"].items():
-        print(f"{name:<40} {r['auc']:>8.3f} {r['cos_positive_mean']:>7.3f} {r['cos_negative_mean']:>7.3f}")
+        print(f"{name:<40} {r['auc']:>8.3f} {r['cos_positive_mean']:>7.3f} {r['cos_negative_mean']:>7.3f} "
+              f"{r['cos_std']:>8.3f}")
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(report, indent=2))

@@ -148,5 +148,6 @@ def evaluate(encoders: dict, split: str = "test", pairs: int = 2000, resolution:
             "auc": roc_auc(cos[labels == 1], cos[labels == 0]),
             "cos_positive_mean": float(cos[labels == 1].mean()),
             "cos_negative_mean": float(cos[labels == 0].mean()),
+            "cos_std": float(cos.std()),
         }
     return report

@@ -55,6 +55,11 @@ def resolve_config(args):
         cfg = config_from_dict(_merge(data, extra))
         # The gate only reads the supervision head the checkpoint has, so it can be switched here.
         policy.stop_gate = cfg.model.stop_gate
+        if cfg.model.graph_zero:
+            if policy.encoder.scene_graph is None:
+                raise ConfigError("'model.graph_zero' zeroes the scene graph's output, and this checkpoint "
+                                  "has no scene graph (model.scene_graph=false)")
+            policy.encoder.scene_graph.zero_output = True
         if agent != "policy":
             policy = None
     else:

@@ -33,5 +33,8 @@ def build_policy(cfg, device=None, load_node_encoder: bool = True):
             node_encoder = random_node_encoder(m.node_encoder_seed)
         else:
             node_encoder = read_encoder(m.node_encoder)
+        node_encoder.center = m.node_center
     policy = RFSGPolicy(m, res, cfg.env.num_actions, node_encoder)
+    if policy.encoder.scene_graph is not None:
+        policy.encoder.scene_graph.zero_output = m.graph_zero
     return policy.to(resolve_device(cfg.device) if device is None else torch.device(device))

@@ -73,6 +73,10 @@ class ModelConfig:
     null = a frozen random-init ResNet9 seeded by node_encoder_seed (a quick-start setting)."""
     node_encoder_seed: int = 0
     """Seed of the random node encoder used when node_encoder is null."""
+    node_center: bool = True
+    """Subtract the node-encoder file's mean feature from F_Image before the cosines of Eq. 13 (a
+    deviation, docs/model.md); false = raw features, as the paper writes Eq. 13 and the official code does.
+    A file without a mean (and the random encoder) is raw either way."""
     class_log_offset: float = 2.0
     """O_class = log(class_id + offset) (the official code uses 2, so class 0 stays finite)."""
     instance_dim: int = 32
@@ -82,6 +86,9 @@ class ModelConfig:
     supervision: bool = False
     """Goal-relative supervision head (rfsg.models.supervision), a training-only auxiliary task
     added to the paper; its loss weight is train.supervision_coef."""
+    graph_zero: bool = False
+    """H_graph replaced by zeros (the memory is still built): the graph branch switched off in a trained
+    policy, to measure what it contributes (``rfsg eval ... model.graph_zero=true``)."""
     stop_gate: bool = False
     """Gate STOP by the supervision head's STOP-success classifier (needs model.supervision): the STOP
     logit gets log sigmoid(success logit) added, in act, evaluation and training alike. An addition

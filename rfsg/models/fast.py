@@ -194,7 +194,7 @@ class StepCore(nn.Module):
         z = node.resnet.stem[1:](_normalized_blocks(blocks, node.mean, node.var))
         for stage in node.resnet.stages:
             z = stage(z)
-        return z.mean((2, 3))
+        return node.centred(z.mean((2, 3)))
 
     def _paired_streams(self, x, blocks, cache):
         """-> (fused observation features, F_Image of the node encoder)."""
@@ -204,7 +204,7 @@ class StepCore(nn.Module):
             u, n = stage(z).chunk(2, dim=1)
             z = torch.cat([self._fuse(u, cache, i), n], dim=1)
         u, n = z.chunk(2, dim=1)
-        return u, n.mean((2, 3))
+        return u, node.centred(n.mean((2, 3)))
 
     def _graph(self, image, detections, num_detections, masks, state, goal_node):
         """SceneGraph.update with the goal node taken from the cache and F_Image computed by the caller."""

@@ -39,24 +39,48 @@ class NodeEncoder(nn.Module):
 
     Inputs are scaled to [0, 1] and normalised with the statistics the encoder was trained with
     (``mean``, ``var``), not the policy's own normaliser. It stays in eval mode and never takes gradients.
+
+    ``feature_mean`` is the encoder's mean F_Image over benchmark frames (``rfsg encoder export``
+    stores it; zeros when unknown). With ``center`` it is subtracted: a trained encoder's features
+    share one large component, so raw cosines of any two views round to 1.000 and the adjacency of
+    Eq. 13 would be a constant matrix (docs/model.md, "Node features"). ``center=False`` is Eq. 13 on
+    raw features, as the official code.
     """
 
-    def __init__(self, mean: torch.Tensor, var: torch.Tensor):
+    def __init__(self, mean: torch.Tensor, var: torch.Tensor, feature_mean: torch.Tensor | None = None,
+                 center: bool = True):
         super().__init__()
         self.resnet = ResNet9(3)
         self.register_buffer("mean", torch.as_tensor(mean, dtype=torch.float32).view(1, 3, 1, 1).clone())
         self.register_buffer("var", torch.as_tensor(var, dtype=torch.float32).view(1, 3, 1, 1).clone())
+        fm = torch.zeros(IMAGE_FEATURE_DIM) if feature_mean is None else torch.as_tensor(feature_mean, dtype=torch.float32)
+        self.register_buffer("feature_mean", fm.view(IMAGE_FEATURE_DIM).clone())
+        self.center = center
         self.requires_grad_(False)
         self.eval()
 
     def train(self, mode: bool = True) -> "NodeEncoder":
         return super().train(False)
 
+    def _load_from_state_dict(self, state_dict, prefix, *args, **kwargs):
+        # Checkpoints written before feature_mean existed hold uncentred encoders: zeros keep them exact.
+        state_dict.setdefault(prefix + "feature_mean", torch.zeros(IMAGE_FEATURE_DIM))
+        super()._load_from_state_dict(state_dict, prefix, *args, **kwargs)
+
     @torch.no_grad()
-    def forward(self, images: torch.Tensor) -> torch.Tensor:
+    def raw_features(self, images: torch.Tensor) -> torch.Tensor:
+        """GAP of the last stage, uncentred -> (B, 256)."""
         x = images.permute(0, 3, 1, 2).float() / 255.0
         x = (x - self.mean) * torch.rsqrt(self.var.clamp_min(1e-2))
         return self.resnet(x)[-1].mean((2, 3))
+
+    def centred(self, feats: torch.Tensor) -> torch.Tensor:
+        """F_Image from raw features: minus ``feature_mean`` with ``center``."""
+        return feats - self.feature_mean if self.center else feats
+
+    @torch.no_grad()
+    def forward(self, images: torch.Tensor) -> torch.Tensor:
+        return self.centred(self.raw_features(images))
 
 
 def random_node_encoder(seed: int) -> NodeEncoder:
@@ -70,8 +94,13 @@ def random_node_encoder(seed: int) -> NodeEncoder:
 
 
 def load_node_encoder(path: str | Path) -> NodeEncoder:
-    """Read a node-encoder file (docs/architecture.md, "Node encoder file")."""
+    """Read a node-encoder file (docs/architecture.md, "Node encoder file"). A relative path that is
+    not a file here is looked up beside the package too, so ``rfsg/data/checkpoints/...`` (the shipped
+    encoder) works from any directory."""
     path = Path(path)
+    beside_package = Path(__file__).resolve().parents[2] / path
+    if not path.is_file() and not path.is_absolute() and beside_package.is_file():
+        path = beside_package
     if not path.is_file():
         raise FileNotFoundError(
             f"node encoder file not found: {path}. Make one from a trained policy with "
@@ -83,13 +112,16 @@ def load_node_encoder(path: str | Path) -> NodeEncoder:
         found = data.get("format") if isinstance(data, dict) else type(data).__name__
         raise ValueError(f"{path} is not a node-encoder file (format {found!r}, expected {NODE_ENCODER_FORMAT!r}); "
                          f"make one with `rfsg encoder export --from-checkpoint C --out {path}`")
-    encoder = NodeEncoder(data["mean"], data["var"])
+    encoder = NodeEncoder(data["mean"], data["var"], data.get("feature_mean"))
     encoder.resnet.load_state_dict(data["state_dict"])
     return encoder
 
 
-def export_node_encoder(policy: nn.Module, path: str | Path, source: str = "") -> None:
-    """Write the goal stream of ``policy`` (and its normaliser statistics) as a node-encoder file."""
+def export_node_encoder(policy: nn.Module, path: str | Path, source: str = "",
+                        frames: torch.Tensor | None = None) -> NodeEncoder:
+    """Write the goal stream of ``policy`` (and its normaliser statistics) as a node-encoder file;
+    with ``frames`` (uint8 (B, H, W, 3) benchmark views) also their mean feature, ``feature_mean``.
+    Returns the encoder as the file will load."""
     enc = policy.encoder
     goal = slice(3, 6)  # the normaliser runs over [rgb ; imagegoal]
     data = {
@@ -99,11 +131,17 @@ def export_node_encoder(policy: nn.Module, path: str | Path, source: str = "") -
         "var": enc.normalizer._var.detach().cpu().view(-1)[goal].clone(),
         "source": source,
     }
+    encoder = NodeEncoder(data["mean"], data["var"])
+    encoder.resnet.load_state_dict(data["state_dict"])
+    if frames is not None:
+        data["feature_mean"] = torch.cat([encoder.raw_features(frames[i:i + 256]) for i in range(0, len(frames), 256)]).mean(0)
+        encoder.feature_mean.copy_(data["feature_mean"])
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
     torch.save(data, tmp)
     tmp.replace(path)
+    return encoder
 
 
 def goal_detections(obs: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
@@ -270,6 +308,7 @@ class SceneGraph(nn.Module):
         self.node_dim = IMAGE_FEATURE_DIM + instance_dim
         self.memory = SceneGraphMemory(capacity, self.node_dim, pin_goal)
         self.gcn = GCN(self.node_dim, out_dim, norm, last_relu, dropout, init_gain)
+        self.zero_output = False  # model.graph_zero: the branch's measured effect (docs/results.md)
 
     def initial_state(self, batch_size: int, device) -> dict[str, torch.Tensor]:
         return self.memory.initial(batch_size, device)
@@ -320,4 +359,5 @@ class SceneGraph(nn.Module):
             mem = self.memory.reset(mem, masks)
             mem = self.memory.insert_goal(mem, goal_nodes.float(), start)
             mem = self.memory.insert(mem, obs_node, torch.ones_like(start))
-            return self.gcn(mem["graph_nodes"], mem["graph_adj"], mem["graph_valid"]), mem
+            h_graph = self.gcn(mem["graph_nodes"], mem["graph_adj"], mem["graph_valid"])
+            return (torch.zeros_like(h_graph) if self.zero_output else h_graph), mem

@@ -5,12 +5,13 @@ import torch
 from rfsg.cli import main
 from rfsg.config import config_to_dict, load_config
 from rfsg.models import build_policy
+from rfsg.detect.encoder_eval import render_pairs
 from rfsg.models.scene_graph import load_node_encoder
 from rfsg.rl.checkpoint import capture_rng, save_checkpoint
 
 
-def test_export_writes_the_goal_stream_and_its_statistics(tmp_path, capsys):
-    cfg = load_config(None, ["env.resolution=64", "device=cpu", "model.scene_graph=true"])
+def _checkpoint(tmp_path):
+    cfg = load_config(None, ["env.resolution=64", "device=cpu", "model.scene_graph=true", "env.version=v1"])
     torch.manual_seed(0)
     policy = build_policy(cfg, device="cpu")
     norm = policy.encoder.normalizer
@@ -19,8 +20,13 @@ def test_export_writes_the_goal_stream_and_its_statistics(tmp_path, capsys):
         norm._var.copy_(torch.arange(1.0, 7.0).view_as(norm._var))
     ckpt = save_checkpoint({"model": policy.state_dict(), "config": config_to_dict(cfg), "optimizer": {},
                             "counters": {}, "rng": capture_rng(), "git_revision": "test"}, tmp_path / "ckpt", 1, 1)
+    return policy, ckpt
+
+
+def test_export_writes_the_goal_stream_and_its_statistics(tmp_path, capsys):
+    policy, ckpt = _checkpoint(tmp_path)
     out = tmp_path / "enc" / "node_encoder.pt"
-    assert main(["encoder", "export", "--from-checkpoint", str(ckpt), "--out", str(out)]) == 0
+    assert main(["encoder", "export", "--from-checkpoint", str(ckpt), "--out", str(out), "--center-frames", "0"]) == 0
     assert f"model.node_encoder={out}" in capsys.readouterr().out
 
     data = torch.load(out, weights_only=True)
@@ -31,6 +37,45 @@ def test_export_writes_the_goal_stream_and_its_statistics(tmp_path, capsys):
     goal = policy.encoder.goal.state_dict()
     for name, tensor in encoder.resnet.state_dict().items():
         torch.testing.assert_close(tensor, goal[name], msg=name)
+    assert "feature_mean" not in data and not encoder.feature_mean.any()  # no centring asked: raw features
+
+
+def test_export_stores_the_mean_feature_of_rendered_views_and_the_graph_subtracts_it(tmp_path, capsys):
+    policy, ckpt = _checkpoint(tmp_path)
+    out = tmp_path / "node_encoder.pt"
+    assert main(["encoder", "export", "--from-checkpoint", str(ckpt), "--out", str(out), "--center-frames", "8"]) == 0
+    assert "mean feature over 8 v1 train views at 64 px" in capsys.readouterr().out
+    images, _, _ = render_pairs("train", 4, 64, seed=1, version="v1")  # the views the export rendered
+    frames = torch.from_numpy(images.reshape(-1, 64, 64, 3))
+    encoder = load_node_encoder(out)
+    raw = encoder.raw_features(frames)
+    torch.testing.assert_close(encoder.feature_mean, raw.mean(0))
+    torch.testing.assert_close(encoder(frames), raw - raw.mean(0))
+    torch.testing.assert_close(encoder(frames).mean(0), torch.zeros(256), atol=1e-4, rtol=0)
+
+    # model.node_center switches it off (Eq. 13 on raw features); a policy built either way keeps the mean.
+    for center in (True, False):
+        cfg = load_config(None, ["env.resolution=64", "device=cpu", "model.scene_graph=true",
+                                 f"model.node_encoder={out}", f"model.node_center={str(center).lower()}"])
+        node = build_policy(cfg, device="cpu").encoder.scene_graph.node_encoder
+        torch.testing.assert_close(node(frames), raw - raw.mean(0) if center else raw)
+
+
+def test_a_checkpoint_from_before_the_mean_feature_loads_uncentred(tmp_path):
+    policy, _ = _checkpoint(tmp_path)
+    state = {k: v for k, v in policy.state_dict().items() if not k.endswith("feature_mean")}
+    assert len(state) == len(policy.state_dict()) - 1
+    with torch.no_grad():
+        policy.encoder.scene_graph.node_encoder.feature_mean.fill_(3.0)
+    policy.load_state_dict(state)  # strict
+    assert not policy.encoder.scene_graph.node_encoder.feature_mean.any()
+
+
+def test_odd_center_frames_is_a_clear_error(tmp_path, capsys):
+    _, ckpt = _checkpoint(tmp_path)
+    assert main(["encoder", "export", "--from-checkpoint", str(ckpt), "--out", str(tmp_path / "x.pt"),
+                 "--center-frames", "7"]) == 2
+    assert "--center-frames must be an even number" in capsys.readouterr().err
 
 
 def test_missing_checkpoint_says_how_to_make_one(tmp_path, capsys):

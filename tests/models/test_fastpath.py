@@ -105,6 +105,21 @@ def test_paired_streams_match_reference():
     assert _rollout(ref, FastPolicy(ref, paired=True), steps=8) < 1e-5
 
 
+@pytest.mark.parametrize("paired", [False, True], ids=["two_streams", "paired"])
+def test_fast_path_centres_node_features_as_the_reference(paired):
+    """model.node_center with a file's feature_mean: the fast path's own F_Image is centred too."""
+    ref = build_policy(make_cfg("rfsg", RES)).eval()
+    node = ref.encoder.scene_graph.node_encoder
+    with torch.no_grad():
+        node.feature_mean.copy_(torch.rand(256, generator=torch.Generator().manual_seed(5)))
+    assert _rollout(ref, FastPolicy(ref, paired=paired), steps=8) < 1e-5
+    uncentred = build_policy(make_cfg("rfsg", RES)).eval()
+    uncentred.load_state_dict(ref.state_dict())
+    uncentred.encoder.scene_graph.node_encoder.center = False
+    with pytest.raises(AssertionError):  # the test can fail: centring changes the graph memory
+        assert _rollout(ref, FastPolicy(uncentred, paired=paired), steps=8) < 1e-5
+
+
 SHIPPED = sorted(p for p in (Path(__file__).resolve().parents[2] / "configs").rglob("*.yaml"))
 
 
