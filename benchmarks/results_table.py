@@ -1,14 +1,24 @@
-"""Render the summary JSONs of `make results` (rfsg eval --json) as the markdown table of docs/results.md.
+"""Render `rfsg eval --json` summaries as the markdown tables of docs/results.md.
 
-usage: python benchmarks/results_table.py outputs/results > table.md
+usage:
+  python benchmarks/results_table.py outputs/results > table.md
+      every {agent}_{split}.json of `make results` in a folder, one row each;
+  python benchmarks/results_table.py --row "RFSG, test=runs/eval/rfsg-test.json" ... [--docs PAGE --snippet NAME]
+      one row per (label, summary) with SR and SPL and their 95% CIs per difficulty and overall; with
+      --docs the table replaces what lies between <!-- results_table:NAME --> and <!-- /results_table -->.
 """
 
+from __future__ import annotations
+
+import argparse
 import json
+import re
 import sys
 from pathlib import Path
 
 AGENTS = ("random", "film", "rfsg", "oracle")
 SPLITS = ("val", "test", "test_unseen")
+DIFFICULTIES = ("easy", "medium", "hard")
 
 
 def cell(rate: float, ci) -> str:
@@ -16,10 +26,10 @@ def cell(rate: float, ci) -> str:
     return f"{100 * rate:.1f}{ci}"
 
 
-def main(folder: str) -> None:
+def folder_table(folder: str) -> str:
     root = Path(folder)
-    print("| agent | split | n | SR % [95% CI] | SPL % [95% CI] | SR easy / medium / hard % |")
-    print("|---|---|---|---|---|---|")
+    lines = ["| agent | split | n | SR % [95% CI] | SPL % [95% CI] | SR easy / medium / hard % |",
+             "|---|---|---|---|---|---|"]
     for agent in AGENTS:
         for split in SPLITS:
             path = root / f"{agent}_{split}.json"
@@ -27,10 +37,62 @@ def main(folder: str) -> None:
                 continue
             summary = json.loads(path.read_text())
             o, by = summary["overall"], summary["by_difficulty"]
-            bins = " / ".join(f"{100 * by[d]['sr']:.0f}" for d in ("easy", "medium", "hard") if d in by)
-            print(f"| {agent} | {split} | {o['n']} | {cell(o['sr'], o['sr_ci95'])} | "
-                  f"{cell(o['spl'], o['spl_ci95'])} | {bins} |")
+            bins = " / ".join(f"{100 * by[d]['sr']:.0f}" for d in DIFFICULTIES if d in by)
+            lines.append(f"| {agent} | {split} | {o['n']} | {cell(o['sr'], o['sr_ci95'])} | "
+                         f"{cell(o['spl'], o['spl_ci95'])} | {bins} |")
+    return "\n".join(lines)
+
+
+def rows_table(rows: list[tuple[str, Path]]) -> str:
+    """One row per summary: SR and SPL [95% CI] for each difficulty present, then overall."""
+    summaries = [(label, json.loads(path.read_text())) for label, path in rows]
+    bins = [d for d in DIFFICULTIES if any(d in s["by_difficulty"] for _, s in summaries)]
+    head = ["agent", "n"] + [f"{d} {m}" for d in bins for m in ("SR %", "SPL %")] + ["overall SR %", "overall SPL %"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for label, s in summaries:
+        cells = [label, str(s["overall"]["n"])]
+        for d in bins:
+            b = s["by_difficulty"].get(d)
+            cells += ["–", "–"] if b is None else [cell(b["sr"], b["sr_ci95"]), cell(b["spl"], b["spl_ci95"])]
+        o = s["overall"]
+        cells += [cell(o["sr"], o["sr_ci95"]), cell(o["spl"], o["spl_ci95"])]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def write_snippet(doc: Path, name: str, table: str) -> None:
+    pattern = re.compile(rf"(<!-- results_table:{name} -->\n).*?(<!-- /results_table -->)", re.S)
+    text = doc.read_text()
+    if not pattern.search(text):
+        raise SystemExit(f"{doc} has no <!-- results_table:{name} --> ... <!-- /results_table --> block")
+    doc.write_text(pattern.sub(lambda m: m.group(1) + table + "\n" + m.group(2), text))
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("folder", nargs="?", help="a `make results` folder of {agent}_{split}.json")
+    p.add_argument("--row", action="append", default=[], metavar="LABEL=SUMMARY.json",
+                   help="a row: its label and an `rfsg eval --json` summary (repeatable, in order)")
+    p.add_argument("--docs", action="append", default=[], help="write the table into this page's block")
+    p.add_argument("--snippet", default="agents", help="the block name in --docs pages")
+    args = p.parse_args(argv)
+    if args.row:
+        rows = []
+        for item in args.row:
+            label, sep, path = item.rpartition("=")
+            if not sep or not label or not Path(path).is_file():
+                p.error(f"--row wants LABEL=SUMMARY.json with an existing file, got {item!r}")
+            rows.append((label, Path(path)))
+        table = rows_table(rows)
+    elif args.folder:
+        table = folder_table(args.folder)
+    else:
+        p.error("give a results folder or --row LABEL=SUMMARY.json")
+    print(table)
+    for doc in args.docs:
+        write_snippet(Path(doc), args.snippet, table)
+    return 0
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "outputs/results")
+    sys.exit(main())

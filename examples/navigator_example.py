@@ -4,7 +4,8 @@ The "robot" here is the embedded MiniWorld apartment, so the script runs anywher
 replace ``camera()`` and ``execute()`` with your camera and motion controller. The Navigator only
 sees camera frames (any size: they are resized to the training resolution) and optional detections.
 
-    python examples/navigator_example.py --checkpoint rfsg/data/checkpoints/rfsg_miniworld.pt
+    python examples/navigator_example.py                     # the shipped RFSG agent
+    python examples/navigator_example.py --checkpoint runs/my_run/ckpt/latest.pt
 """
 
 from __future__ import annotations
@@ -17,17 +18,18 @@ from rfsg import Navigator
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--checkpoint", default="rfsg/data/checkpoints/rfsg_miniworld.pt")
+    parser.add_argument("--checkpoint", default=None, help="default: the agent shipped in the package")
     parser.add_argument("--device", default="auto", help="cpu, cuda, cuda:1, ... (auto: CUDA if present)")
-    parser.add_argument("--episode", default="test_medium", help="a shipped episode set; its first episode is run")
+    parser.add_argument("--split", default="test", help="shipped split of the agent's benchmark version")
+    parser.add_argument("--difficulty", default="easy", help="easy, medium or hard; the set's first episode is run")
     args = parser.parse_args()
 
     nav = Navigator.from_checkpoint(args.checkpoint, device=args.device)
 
-    from rfsg.envs.episodes import episode_set_path, load_episodes
+    from rfsg.envs.episodes import episode_set_path, load_episodes, shipped_set_name
     from rfsg.envs.imagenav import ImageNavEnv
 
-    episode = load_episodes(episode_set_path(args.episode))[0]
+    episode = load_episodes(episode_set_path(shipped_set_name(nav.cfg.env.version, args.split, args.difficulty)))[0]
     env_cfg = dataclasses.replace(nav.cfg.env, max_steps=nav.cfg.eval.max_steps)  # the evaluation step limit
     env = ImageNavEnv(config=env_cfg, episodes=[episode], split=episode.scene_id.split("/")[0])
     obs, info = env.reset(seed=nav.cfg.seed)

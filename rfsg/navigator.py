@@ -1,6 +1,6 @@
 """Deployment API for a robot: a trained RFSG policy that takes camera frames and returns actions.
 
-    nav = Navigator.from_checkpoint("rfsg/data/checkpoints/rfsg_miniworld.pt", device="cpu")
+    nav = Navigator.from_checkpoint(device="cpu")   # the shipped RFSG agent; or a path to your own
     nav.reset(goal_image)                 # H x W x 3 uint8 picture of where to go
     while (action := nav.act(rgb)) != Navigator.STOP:
         robot.execute(Navigator.ACTIONS[action])
@@ -46,11 +46,16 @@ class Navigator:
         self._goal = None
 
     @classmethod
-    def from_checkpoint(cls, path: str | Path, device="auto", **kwargs) -> "Navigator":
-        """Load a checkpoint written by ``rfsg train`` (see docs/architecture.md, Checkpoints)."""
+    def from_checkpoint(cls, path: str | Path | None = None, device="auto", **kwargs) -> "Navigator":
+        """Load a checkpoint written by ``rfsg train`` or ``rfsg snapshot`` (docs/architecture.md,
+        Checkpoints); None = the agent shipped in the package (``rfsg demo``'s)."""
         from rfsg.config import resolve_device
         from rfsg.eval.agents import load_policy
 
+        if path is None:
+            from rfsg.eval.demo import shipped_checkpoint
+
+            path = shipped_checkpoint()
         dev = resolve_device(device) if isinstance(device, str) else device
         policy, cfg = load_policy(path, dev)
         return cls(policy, cfg, dev, **kwargs)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-DEMO_CHECKPOINT = "rfsg/data/checkpoints/rfsg_miniworld.pt"
+DEMO_CHECKPOINT = "rfsg/data/checkpoints/rfsg_il_64_v1.pt"
 """The trained agent shipped in the repository (resolved inside the installed package)."""
 
 

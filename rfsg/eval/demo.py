@@ -17,7 +17,7 @@ from rfsg.eval.cli import DEMO_CHECKPOINT
 
 
 def shipped_checkpoint() -> Path:
-    """The checkpoint inside the installed package (``rfsg/data/checkpoints/rfsg_miniworld.pt``)."""
+    """The shipped agent inside the installed package (``DEMO_CHECKPOINT``)."""
     return Path(rfsg.__file__).resolve().parent.parent / DEMO_CHECKPOINT
 
 

@@ -6,21 +6,15 @@ import argparse
 import pytest
 import torch
 
-from rfsg.config import ConfigError, config_to_dict, load_config
+from rfsg.config import ConfigError
 from rfsg.eval.evaluate import resolve_config
-from rfsg.models import build_policy
 from rfsg.models.fast import FastPolicy
-from rfsg.rl.checkpoint import FORMAT, atomic_save
+from tests.eval.conftest import write_random_checkpoint
 from tests.models.helpers import random_obs
 
 
 def _checkpoint(tmp_path, scene_graph: bool):
-    torch.manual_seed(0)
-    cfg = load_config(overrides=["env.resolution=64", "device=cpu", f"model.scene_graph={str(scene_graph).lower()}"])
-    path = tmp_path / "p.pt"
-    atomic_save({"format": FORMAT, "model": build_policy(cfg).state_dict(), "config": config_to_dict(cfg),
-                 "counters": {}, "git_revision": "test"}, path)
-    return path
+    return write_random_checkpoint(tmp_path / "p.pt", [f"model.scene_graph={str(scene_graph).lower()}"])
 
 
 def test_graph_zero_switches_off_h_graph_and_keeps_the_memory(tmp_path):

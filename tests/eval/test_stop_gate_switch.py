@@ -6,10 +6,9 @@ import pytest
 import torch
 import torch.nn.functional as F
 
-from rfsg.config import ConfigError, config_to_dict, load_config
+from rfsg.config import ConfigError
 from rfsg.eval.evaluate import resolve_config
-from rfsg.models import build_policy
-from rfsg.rl.checkpoint import FORMAT, atomic_save
+from tests.eval.conftest import write_random_checkpoint
 
 
 def _args(path, *overrides):
@@ -17,13 +16,7 @@ def _args(path, *overrides):
 
 
 def _checkpoint(tmp_path, supervision: bool):
-    torch.manual_seed(0)
-    cfg = load_config(overrides=["env.resolution=64", "device=cpu", "model.scene_graph=false",
-                                 f"model.supervision={str(supervision).lower()}"])
-    path = tmp_path / "p.pt"
-    atomic_save({"format": FORMAT, "model": build_policy(cfg).state_dict(), "config": config_to_dict(cfg),
-                 "counters": {}, "git_revision": "test"}, path)
-    return path
+    return write_random_checkpoint(tmp_path / "p.pt", [f"model.supervision={str(supervision).lower()}", "model.scene_graph=false"])
 
 
 def test_gate_switched_on_at_evaluation(tmp_path):
