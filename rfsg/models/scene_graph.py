@@ -62,11 +62,6 @@ class NodeEncoder(nn.Module):
     def train(self, mode: bool = True) -> "NodeEncoder":
         return super().train(False)
 
-    def _load_from_state_dict(self, state_dict, prefix, *args, **kwargs):
-        # Checkpoints written before feature_mean existed hold uncentred encoders: zeros keep them exact.
-        state_dict.setdefault(prefix + "feature_mean", torch.zeros(IMAGE_FEATURE_DIM))
-        super()._load_from_state_dict(state_dict, prefix, *args, **kwargs)
-
     @torch.no_grad()
     def raw_features(self, images: torch.Tensor) -> torch.Tensor:
         """GAP of the last stage, uncentred -> (B, 256)."""

@@ -165,8 +165,17 @@ def state_dict_mismatch(model: nn.Module, state: dict[str, torch.Tensor]) -> lis
     return lines
 
 
+def with_legacy_defaults(model: nn.Module, state: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    """``state`` plus the tensors added to the model after it was written, at the value that keeps its
+    old behaviour: the node encoder's ``feature_mean`` (zeros: uncentred, as before it existed)."""
+    added = {k: torch.zeros_like(v) for k, v in model.state_dict().items()
+             if k not in state and k.endswith("node_encoder.feature_mean")}
+    return {**state, **added} if added else state
+
+
 def load_model_state(model: nn.Module, state: dict[str, torch.Tensor], source: str = "checkpoint") -> None:
     """Strict load that explains a mismatch instead of raising torch's bare RuntimeError."""
+    state = with_legacy_defaults(model, state)
     diff = state_dict_mismatch(model, state)
     if diff:
         shown = "\n  ".join(diff[:30]) + (f"\n  ... and {len(diff) - 30} more" if len(diff) > 30 else "")

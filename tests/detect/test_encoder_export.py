@@ -1,5 +1,6 @@
 """`rfsg encoder export` on a freshly built policy checkpoint."""
 
+import pytest
 import torch
 
 from rfsg.cli import main
@@ -7,7 +8,7 @@ from rfsg.config import config_to_dict, load_config
 from rfsg.models import build_policy
 from rfsg.detect.encoder_eval import render_pairs
 from rfsg.models.scene_graph import load_node_encoder
-from rfsg.rl.checkpoint import capture_rng, save_checkpoint
+from rfsg.rl.checkpoint import capture_rng, load_model_state, save_checkpoint
 
 
 def _checkpoint(tmp_path):
@@ -67,8 +68,10 @@ def test_a_checkpoint_from_before_the_mean_feature_loads_uncentred(tmp_path):
     assert len(state) == len(policy.state_dict()) - 1
     with torch.no_grad():
         policy.encoder.scene_graph.node_encoder.feature_mean.fill_(3.0)
-    policy.load_state_dict(state)  # strict
+    load_model_state(policy, state)  # strict, with the legacy default
     assert not policy.encoder.scene_graph.node_encoder.feature_mean.any()
+    with pytest.raises(RuntimeError, match="feature_mean"):  # a plain strict load names the key
+        policy.load_state_dict(state)
 
 
 def test_odd_center_frames_is_a_clear_error(tmp_path, capsys):
