@@ -40,21 +40,26 @@ class NodeEncoder(nn.Module):
     Inputs are scaled to [0, 1] and normalised with the statistics the encoder was trained with
     (``mean``, ``var``), not the policy's own normaliser. It stays in eval mode and never takes gradients.
 
-    ``feature_mean`` is the encoder's mean F_Image over benchmark frames (``rfsg encoder export``
-    stores it; zeros when unknown). With ``center`` it is subtracted: a trained encoder's features
+    ``feature_mean`` and ``feature_scale`` are the mean F_Image over benchmark frames and the RMS per
+    element of F_Image minus that mean (``rfsg encoder export`` stores them; 0 and 1 when unknown).
+    With ``center`` F_Image is standardised, ``(f - mean) / scale``. A trained encoder's features
     share one large component, so raw cosines of any two views round to 1.000 and the adjacency of
-    Eq. 13 would be a constant matrix (docs/model.md, "Node features"). ``center=False`` is Eq. 13 on
-    raw features, as the official code.
+    Eq. 13 would be a constant matrix; what is left after the mean is small (a norm of about 0.1 for
+    the shipped encoder's goal stream), several times smaller than the instance part of the node
+    (0.4-0.9), so the scale puts the image part back in charge of the node (docs/model.md, "Node features"). ``center=False`` is Eq. 13 on raw features, as the
+    official code.
     """
 
     def __init__(self, mean: torch.Tensor, var: torch.Tensor, feature_mean: torch.Tensor | None = None,
-                 center: bool = True):
+                 feature_scale: torch.Tensor | float | None = None, center: bool = True):
         super().__init__()
         self.resnet = ResNet9(3)
         self.register_buffer("mean", torch.as_tensor(mean, dtype=torch.float32).view(1, 3, 1, 1).clone())
         self.register_buffer("var", torch.as_tensor(var, dtype=torch.float32).view(1, 3, 1, 1).clone())
         fm = torch.zeros(IMAGE_FEATURE_DIM) if feature_mean is None else torch.as_tensor(feature_mean, dtype=torch.float32)
         self.register_buffer("feature_mean", fm.view(IMAGE_FEATURE_DIM).clone())
+        scale = torch.ones(1) if feature_scale is None else torch.as_tensor(feature_scale, dtype=torch.float32)
+        self.register_buffer("feature_scale", scale.view(1).clone())
         self.center = center
         self.requires_grad_(False)
         self.eval()
@@ -70,8 +75,8 @@ class NodeEncoder(nn.Module):
         return self.resnet(x)[-1].mean((2, 3))
 
     def centred(self, feats: torch.Tensor) -> torch.Tensor:
-        """F_Image from raw features: minus ``feature_mean`` with ``center``."""
-        return feats - self.feature_mean if self.center else feats
+        """F_Image from raw features: standardised by ``feature_mean`` and ``feature_scale`` with ``center``."""
+        return (feats - self.feature_mean) / self.feature_scale if self.center else feats
 
     @torch.no_grad()
     def forward(self, images: torch.Tensor) -> torch.Tensor:
@@ -107,7 +112,7 @@ def load_node_encoder(path: str | Path) -> NodeEncoder:
         found = data.get("format") if isinstance(data, dict) else type(data).__name__
         raise ValueError(f"{path} is not a node-encoder file (format {found!r}, expected {NODE_ENCODER_FORMAT!r}); "
                          f"make one with `rfsg encoder export --from-checkpoint C --out {path}`")
-    encoder = NodeEncoder(data["mean"], data["var"], data.get("feature_mean"))
+    encoder = NodeEncoder(data["mean"], data["var"], data.get("feature_mean"), data.get("feature_scale"))
     encoder.resnet.load_state_dict(data["state_dict"])
     return encoder
 
@@ -115,7 +120,8 @@ def load_node_encoder(path: str | Path) -> NodeEncoder:
 def export_node_encoder(policy: nn.Module, path: str | Path, source: str = "",
                         frames: torch.Tensor | None = None) -> NodeEncoder:
     """Write the goal stream of ``policy`` (and its normaliser statistics) as a node-encoder file;
-    with ``frames`` (uint8 (B, H, W, 3) benchmark views) also their mean feature, ``feature_mean``.
+    with ``frames`` (uint8 (B, H, W, 3) benchmark views) also their mean feature ``feature_mean`` and
+    the RMS per element of the features minus it, ``feature_scale``.
     Returns the encoder as the file will load."""
     enc = policy.encoder
     goal = slice(3, 6)  # the normaliser runs over [rgb ; imagegoal]
@@ -129,8 +135,11 @@ def export_node_encoder(policy: nn.Module, path: str | Path, source: str = "",
     encoder = NodeEncoder(data["mean"], data["var"])
     encoder.resnet.load_state_dict(data["state_dict"])
     if frames is not None:
-        data["feature_mean"] = torch.cat([encoder.raw_features(frames[i:i + 256]) for i in range(0, len(frames), 256)]).mean(0)
+        feats = torch.cat([encoder.raw_features(frames[i:i + 256]) for i in range(0, len(frames), 256)])
+        data["feature_mean"] = feats.mean(0)
+        data["feature_scale"] = (feats - data["feature_mean"]).pow(2).mean().sqrt().view(1)
         encoder.feature_mean.copy_(data["feature_mean"])
+        encoder.feature_scale.copy_(data["feature_scale"])
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")

@@ -167,9 +167,11 @@ def state_dict_mismatch(model: nn.Module, state: dict[str, torch.Tensor]) -> lis
 
 def with_legacy_defaults(model: nn.Module, state: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
     """``state`` plus the tensors added to the model after it was written, at the value that keeps its
-    old behaviour: the node encoder's ``feature_mean`` (zeros: uncentred, as before it existed)."""
-    added = {k: torch.zeros_like(v) for k, v in model.state_dict().items()
-             if k not in state and k.endswith("node_encoder.feature_mean")}
+    old behaviour: the node encoder's ``feature_mean`` (zeros: uncentred, as before it existed) and
+    ``feature_scale`` (ones: centred only, as before the scale existed)."""
+    legacy = {"node_encoder.feature_mean": torch.zeros_like, "node_encoder.feature_scale": torch.ones_like}
+    added = {k: fill(v) for k, v in model.state_dict().items() if k not in state
+             for suffix, fill in legacy.items() if k.endswith(suffix)}
     return {**state, **added} if added else state
 
 

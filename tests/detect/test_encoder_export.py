@@ -50,26 +50,32 @@ def test_export_stores_the_mean_feature_of_rendered_views_and_the_graph_subtract
     frames = torch.from_numpy(images.reshape(-1, 64, 64, 3))
     encoder = load_node_encoder(out)
     raw = encoder.raw_features(frames)
+    scale = (raw - raw.mean(0)).pow(2).mean().sqrt()
     torch.testing.assert_close(encoder.feature_mean, raw.mean(0))
-    torch.testing.assert_close(encoder(frames), raw - raw.mean(0))
-    torch.testing.assert_close(encoder(frames).mean(0), torch.zeros(256), atol=1e-4, rtol=0)
+    torch.testing.assert_close(encoder.feature_scale, scale.view(1))
+    standardised = encoder(frames)
+    torch.testing.assert_close(standardised, (raw - raw.mean(0)) / scale)
+    torch.testing.assert_close(standardised.mean(0), torch.zeros(256), atol=1e-4, rtol=0)
+    assert standardised.pow(2).mean().sqrt() == pytest.approx(1.0, rel=1e-4)
 
     # model.node_center switches it off (Eq. 13 on raw features); a policy built either way keeps the mean.
     for center in (True, False):
         cfg = load_config(None, ["env.resolution=64", "device=cpu", "model.scene_graph=true",
                                  f"model.node_encoder={out}", f"model.node_center={str(center).lower()}"])
         node = build_policy(cfg, device="cpu").encoder.scene_graph.node_encoder
-        torch.testing.assert_close(node(frames), raw - raw.mean(0) if center else raw)
+        torch.testing.assert_close(node(frames), (raw - raw.mean(0)) / scale if center else raw)
 
 
 def test_a_checkpoint_from_before_the_mean_feature_loads_uncentred(tmp_path):
     policy, _ = _checkpoint(tmp_path)
-    state = {k: v for k, v in policy.state_dict().items() if not k.endswith("feature_mean")}
-    assert len(state) == len(policy.state_dict()) - 1
+    node = policy.encoder.scene_graph.node_encoder
+    state = {k: v for k, v in policy.state_dict().items() if not k.endswith(("feature_mean", "feature_scale"))}
+    assert len(state) == len(policy.state_dict()) - 2
     with torch.no_grad():
-        policy.encoder.scene_graph.node_encoder.feature_mean.fill_(3.0)
-    load_model_state(policy, state)  # strict, with the legacy default
-    assert not policy.encoder.scene_graph.node_encoder.feature_mean.any()
+        node.feature_mean.fill_(3.0)
+        node.feature_scale.fill_(5.0)
+    load_model_state(policy, state)  # strict, with the legacy defaults
+    assert not node.feature_mean.any() and node.feature_scale.item() == 1.0
     with pytest.raises(RuntimeError, match="feature_mean"):  # a plain strict load names the key
         policy.load_state_dict(state)
 

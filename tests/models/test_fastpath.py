@@ -107,11 +107,12 @@ def test_paired_streams_match_reference():
 
 @pytest.mark.parametrize("paired", [False, True], ids=["two_streams", "paired"])
 def test_fast_path_centres_node_features_as_the_reference(paired):
-    """model.node_center with a file's feature_mean: the fast path's own F_Image is centred too."""
+    """model.node_center with a file's feature_mean and feature_scale: the fast path standardises its own F_Image too."""
     ref = build_policy(make_cfg("rfsg", RES)).eval()
     node = ref.encoder.scene_graph.node_encoder
     with torch.no_grad():
         node.feature_mean.copy_(torch.rand(256, generator=torch.Generator().manual_seed(5)))
+        node.feature_scale.fill_(0.3)
     assert _rollout(ref, FastPolicy(ref, paired=paired), steps=8) < 1e-5
     uncentred = build_policy(make_cfg("rfsg", RES)).eval()
     uncentred.load_state_dict(ref.state_dict())
