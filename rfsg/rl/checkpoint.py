@@ -131,9 +131,11 @@ SNAPSHOT_KEYS = ("model", "config", "counters", "git_revision")
 
 def _fp16_safe(key: str, value: torch.Tensor) -> bool:
     """fp16 for weights; float32 for the observation normaliser's running statistics (its sample
-    count passes fp16's 65504 within minutes, and a fine-tune keeps updating them) and for anything
-    fp16 cannot hold."""
-    if not value.is_floating_point() or ".normalizer._" in f".{key}":
+    count passes fp16's 65504 within minutes, and a fine-tune keeps updating them), for the frozen
+    node encoder (its standardised features are differences 0.3% the size of the features
+    themselves, which fp16's 0.05% rounding of weights and mean would visibly blur; docs/model.md)
+    and for anything fp16 cannot hold."""
+    if not value.is_floating_point() or ".normalizer._" in f".{key}" or ".node_encoder." in f".{key}":
         return False
     return bool(torch.isfinite(value.half()).all())
 

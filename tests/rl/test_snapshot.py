@@ -27,6 +27,7 @@ def test_snapshot_is_weights_only_and_acts_like_the_source(tmp_path):
     stats = [k for k in payload["model"] if ".normalizer._" in k]
     assert stats and all(payload["model"][k].dtype == torch.float32 for k in stats)  # the count overflows fp16
     assert all(v.dtype == torch.float16 for k, v in payload["model"].items() if k not in stats and v.is_floating_point())
+    # (no scene graph here: a node encoder would stay float32, see the next test)
     assert snap.stat().st_size < 0.6 * (run / "ckpt/latest.pt").stat().st_size
     a, _ = load_policy(run / "ckpt/latest.pt", "cpu")
     b, cfg = load_policy(snap, "cpu")
@@ -39,6 +40,22 @@ def test_snapshot_is_weights_only_and_acts_like_the_source(tmp_path):
         la, lb = a.action_logits(*a._step(*args)[::2]), b.action_logits(*b._step(*args)[::2])
     assert torch.equal(la.argmax(-1), lb.argmax(-1))
     torch.testing.assert_close(la, lb, atol=2e-2, rtol=2e-2)  # fp16 rounding of the weights
+
+
+def test_snapshot_keeps_the_frozen_node_encoder_in_float32(tmp_path):
+    from rfsg.config import config_to_dict, load_config
+    from rfsg.models import build_policy
+    from rfsg.rl.checkpoint import capture_rng, save_checkpoint, save_snapshot
+
+    cfg = load_config(None, ["env.resolution=64", "device=cpu", "model.scene_graph=true"])
+    policy = build_policy(cfg, device="cpu")
+    ckpt = save_checkpoint({"model": policy.state_dict(), "config": config_to_dict(cfg), "optimizer": {},
+                            "counters": {}, "rng": capture_rng(), "git_revision": "test"}, tmp_path / "ckpt", 1, 1)
+    model = torch.load(save_snapshot(ckpt, tmp_path / "snap.pt"), weights_only=True)["model"]
+    node = [k for k in model if ".node_encoder." in k and model[k].is_floating_point()]
+    assert any(k.endswith("feature_mean") for k in node) and any(".resnet." in k for k in node)
+    assert all(model[k].dtype == torch.float32 for k in node)
+    assert model["encoder.obs.stem.1.weight"].dtype == torch.float16
 
 
 @pytest.mark.slow
