@@ -31,7 +31,7 @@ def main() -> None:
 
     episode = load_episodes(episode_set_path(shipped_set_name(nav.cfg.env.version, args.split, args.difficulty)))[0]
     env_cfg = dataclasses.replace(nav.cfg.env, max_steps=nav.cfg.eval.max_steps)  # the evaluation step limit
-    env = ImageNavEnv(config=env_cfg, episodes=[episode], split=episode.scene_id.split("/")[0])
+    env = ImageNavEnv(config=env_cfg, episodes=[episode], split=args.split)
     obs, info = env.reset(seed=nav.cfg.seed)
 
     def camera():
