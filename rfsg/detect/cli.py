@@ -34,8 +34,8 @@ def register(sub) -> None:
     export.add_argument("--from-checkpoint", required=True, dest="checkpoint", help="a policy checkpoint (.pt)")
     export.add_argument("--out", required=True, help="where to write the node-encoder file")
     export.add_argument("--center-frames", type=int, default=2000,
-                        help="views of --center-split rendered to measure the mean feature that the graph subtracts "
-                        "(model.node_center); 0 = none, raw cosines (default 2000)")
+                        help="views of --center-split rendered to measure the mean and scale by which the graph "
+                        "standardises F_Image (model.node_center); 0 = none, raw features (default 2000)")
     export.add_argument("--center-split", default="train", help="scene split of those views (default train)")
     export.add_argument("--version", default=None, choices=("v0", "v1"),
                         help="benchmark version of those views (default: the checkpoint's env.version)")

@@ -74,9 +74,9 @@ class ModelConfig:
     node_encoder_seed: int = 0
     """Seed of the random node encoder used when node_encoder is null."""
     node_center: bool = True
-    """Subtract the node-encoder file's mean feature from F_Image before the cosines of Eq. 13 (a
+    """Standardise F_Image by the node-encoder file's feature_mean and feature_scale before Eqs. 13-14 (a
     deviation, docs/model.md); false = raw features, as the paper writes Eq. 13 and the official code does.
-    A file without a mean (and the random encoder) is raw either way."""
+    A file without these statistics (and the random encoder) is raw either way."""
     class_log_offset: float = 2.0
     """O_class = log(class_id + offset) (the official code uses 2, so class 0 stays finite)."""
     instance_dim: int = 32

@@ -46,8 +46,8 @@ class NodeEncoder(nn.Module):
     share one large component, so raw cosines of any two views round to 1.000 and the adjacency of
     Eq. 13 would be a constant matrix; what is left after the mean is small (a norm of about 0.1 for
     the shipped encoder's goal stream), several times smaller than the instance part of the node
-    (0.4-0.9), so the scale puts the image part back in charge of the node (docs/model.md, "Node features"). ``center=False`` is Eq. 13 on raw features, as the
-    official code.
+    (0.4-0.9), so the scale puts the image part back in charge of the node (docs/model.md, "Node
+    features are standardised"). ``center=False`` is Eq. 13 on raw features, as the official code.
     """
 
     def __init__(self, mean: torch.Tensor, var: torch.Tensor, feature_mean: torch.Tensor | None = None,
@@ -95,7 +95,7 @@ def random_node_encoder(seed: int) -> NodeEncoder:
 
 def load_node_encoder(path: str | Path) -> NodeEncoder:
     """Read a node-encoder file (docs/architecture.md, "Node encoder file"). A relative path that is
-    not a file here is looked up beside the package too, so ``rfsg/data/checkpoints/...`` (the shipped
+    not a file here is looked up beside the package too, so ``rfsg/data/encoders/...`` (the shipped
     encoder) works from any directory."""
     path = Path(path)
     beside_package = Path(__file__).resolve().parents[2] / path
