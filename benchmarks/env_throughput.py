@@ -1,11 +1,44 @@
 """Env throughput benchmark (same as ``rfsg bench env``): steps/s single-process and vectorised, 64 and 128 px.
 
     python benchmarks/env_throughput.py --json env.json
+    python benchmarks/env_throughput.py --versions --docs   # v0 / v1 / FourRooms side by side into docs/envs.md
 """
 
 import argparse
+import os
+import re
+import subprocess
+from pathlib import Path
 
-from rfsg.envs.bench import run
+from rfsg.envs.bench import compare, run
+
+REPO = Path(__file__).resolve().parent.parent
+SNIPPET = re.compile(r"(<!-- versions_bench -->)(.*?)(<!-- /versions_bench -->)", re.S)
+LABELS = {
+    "fourrooms": "MiniWorld-FourRooms-v0 (its own 4× MSAA, no detections)",
+    "v0": "v0 (4× MSAA, its default)",
+    "v1 msaa4": "v1 with 4× MSAA (`env.msaa=4`)",
+    "v0 msaa1": "v0 without MSAA (`env.msaa=1`)",
+    "v1": "**v1 (default: no MSAA)**",
+    "v1 no det": "v1 without detections (`env.detections=false`)",
+}
+
+
+def versions_table(records: list[dict], meta: str) -> str:
+    lines = ["", "| setting, 128 px | steps/s | ms/step | CPU ms/step | × FourRooms |", "|---|---|---|---|---|"]
+    for r in records:
+        lines.append(f"| {LABELS[r['setting']]} | {r['steps_per_s']:.0f} | {r['ms_per_step']:.2f} | "
+                     f"{r['cpu_ms_per_step']:.2f} | {r['ratio_to_fourrooms']:.2f} |")
+    return "\n".join(lines + ["", meta, ""])
+
+
+def write_docs(text: str, doc: Path = REPO / "docs" / "envs.md") -> None:
+    src = doc.read_text()
+    if not SNIPPET.search(src):
+        raise SystemExit(f"{doc} has no <!-- versions_bench --> ... <!-- /versions_bench --> snippet")
+    doc.write_text(SNIPPET.sub(lambda m: m.group(1) + text + m.group(3), src))
+    print(f"wrote {doc}")
+
 
 if __name__ == "__main__":
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -13,5 +46,18 @@ if __name__ == "__main__":
     p.add_argument("--steps", type=int, default=1000, help="timed steps per setting")
     p.add_argument("--resolutions", type=int, nargs="+", default=[64, 128])
     p.add_argument("--num-envs", type=int, nargs="+", default=[1, 2, 4])
+    p.add_argument("--versions", action="store_true", help="only the side-by-side comparison at 128 px")
+    p.add_argument("--rounds", type=int, default=3, help="--versions: interleaved rounds, best of each")
+    p.add_argument("--docs", action="store_true", help="--versions: write the table into docs/envs.md")
     a = p.parse_args()
-    run(a.resolutions, a.num_envs, a.steps, a.json)
+    if not a.versions:
+        run(a.resolutions, a.num_envs, a.steps, a.json)
+    else:
+        records = compare(128, a.steps, a.rounds)
+        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=REPO).stdout.strip()
+        meta = (f"*`python benchmarks/env_throughput.py --versions --steps {a.steps} --docs`: {a.rounds} interleaved "
+                f"rounds, best of each; load average {os.getloadavg()[0]:.1f} at the end; git {rev or 'unknown'}.*")
+        text = versions_table(records, meta)
+        print(text)
+        if a.docs:
+            write_docs(text)

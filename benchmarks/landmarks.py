@@ -7,11 +7,11 @@ On the 150 shipped ``test`` goals of each version (128 px, the stencil instance 
 2. **Landmarks**: per goal, ``--frames`` (200) random reachable poses in the goal's room and the rooms
    joined to it by a doorway, at least 2 m from the goal, random heading; the share of frames that
    see at least one instance (>= 2 px) that the goal image also shows. Mean over goals.
-3. **Thumbnail retrieval**: for every third goal (50), 20 frames within 1 m and 45 degrees of the goal
-   pose and 200 random reachable frames of the apartment; the goal's nearest neighbour among them by
+3. **Thumbnail retrieval**: for every ``--retrieval-every``-th goal (1: all 150), 20 frames within 1 m and
+   45 degrees of the goal pose and 200 random reachable frames of the apartment; the goal's nearest neighbour among them by
    L2 distance on 16 x 16 grey thumbnails must be one of the 20 (or any frame meeting that rule).
 
-usage: python benchmarks/landmarks.py [--frames 200] [--json outputs/landmarks.json] [--docs]
+usage: python benchmarks/landmarks.py [--frames 200] [--retrieval-every 1] [--json outputs/landmarks.json] [--docs]
   --docs  write the table into docs/envs.md between <!-- landmarks --> and <!-- /landmarks -->
 """
 
@@ -44,7 +44,7 @@ def render(env, x, z, d):
     return rgb, px
 
 
-def measure(version: str, frames: int, seed: int = 0) -> dict:
+def measure(version: str, frames: int, seed: int = 0, retrieval_every: int = 1) -> dict:
     from rfsg.envs.episodes import episode_set_path, load_episodes, shipped_set_name
     from rfsg.envs.imagenav import ImageNavEnv
 
@@ -73,7 +73,7 @@ def measure(version: str, frames: int, seed: int = 0) -> dict:
             _, px = render(env, *pool[i], rng.uniform(-math.pi, math.pi))
             hits += bool(np.any((px >= 2) & shown))
         landmark.append(hits / frames)
-        if k % 3 == 0:  # thumbnail nearest neighbour on 50 goals
+        if k % retrieval_every == 0:  # thumbnail nearest neighbour
             g = thumb(goal_rgb)
             close = reach[np.hypot(reach[:, 0] - gx, reach[:, 1] - gz) <= 1.0]
             poses = [(*close[rng.integers(len(close))], ep.goal_dir + rng.uniform(-math.pi / 4, math.pi / 4)) for _ in range(20)]
@@ -114,11 +114,13 @@ def table(rows: list[dict], meta: str) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--frames", type=int, default=200)
+    ap.add_argument("--retrieval-every", type=int, default=1,
+                    help="thumbnail retrieval on every N-th goal (3 gives issue 12's 50 goals; 1 all 150)")
     ap.add_argument("--json", default=None)
     ap.add_argument("--docs", action="store_true")
     args = ap.parse_args(argv)
     t0 = time.time()
-    rows = [measure(v, args.frames) for v in ("v0", "v1")]
+    rows = [measure(v, args.frames, retrieval_every=args.retrieval_every) for v in ("v0", "v1")]
     meta = (f"*Written by `benchmarks/landmarks.py` ({args.frames} frames per goal, seed 0, "
             f"{time.time() - t0:.0f} s at load {os.getloadavg()[0]:.1f}).*")
     text = table(rows, meta)

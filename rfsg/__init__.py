@@ -9,7 +9,8 @@ __version__ = "0.1.0"
 import gymnasium as _gym
 
 if "rfsg/ImageNav-v0" not in _gym.registry:
-    _gym.register(id="rfsg/ImageNav-v0", entry_point="rfsg.envs.imagenav:ImageNavEnv")
+    # v0 names its version: EnvConfig's default is v1.
+    _gym.register(id="rfsg/ImageNav-v0", entry_point="rfsg.envs.imagenav:ImageNavEnv", kwargs={"version": "v0"})
 if "rfsg/ImageNav-v1" not in _gym.registry:  # v1: furnished apartments with paintings (docs/envs.md)
     _gym.register(id="rfsg/ImageNav-v1", entry_point="rfsg.envs.imagenav:ImageNavEnv", kwargs={"version": "v1"})
 

@@ -53,7 +53,7 @@ def register(sub) -> None:
     ev.add_argument("--split", default="test", help="scene split to render (default test)")
     ev.add_argument("--pairs", type=int, default=2000, help="number of view pairs, half positives (default 2000)")
     ev.add_argument("--resolution", type=int, default=128, help="image size in pixels (default 128)")
-    ev.add_argument("--version", default="v0", choices=("v0", "v1"), help="benchmark version of the scenes (default v0)")
+    ev.add_argument("--version", default="v1", choices=("v0", "v1"), help="benchmark version of the scenes (default v1)")
     ev.add_argument("--seed", type=int, default=0, help="seed of the pose sampling")
     ev.add_argument("--json", default=None, help="also write the report as JSON here")
     ev.set_defaults(func=_encoder_eval)

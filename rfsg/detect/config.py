@@ -38,7 +38,8 @@ class DetectorConfig:
     kind: Literal["simulator", "yolo"] = "simulator"
     """simulator: renderer ground truth with a noise model; yolo: an ultralytics model on the RGB frame."""
     weights: str | None = None
-    """Local YOLO .pt (kind=yolo); None takes the shipped rfsg/data/detectors/yolo_miniworld.pt."""
+    """Local YOLO .pt (kind=yolo); None takes the shipped weights of env.version:
+    rfsg/data/detectors/yolo_miniworld_v1.pt (v1) or yolo_miniworld.pt (v0)."""
     conf_threshold: float = 0.25
     """YOLO confidence threshold (the paper's 0.25)."""
     iou_threshold: float = 0.45

@@ -79,8 +79,9 @@ def render_split(env_cfg: EnvConfig, split: str, num_scenes: int, views_per_scen
 
 def render_dataset(env_cfg: EnvConfig, root: str | Path, *, train_scenes: int, test_scenes: int,
                    views_per_scene: int, seed: int = 0) -> Path:
-    """Render train (train split), val (val split, a tenth the size) and test (test split); return data.yaml."""
-    from rfsg.envs.scenes import CLASSES
+    """Render train (train split), val (val split, a tenth the size) and test (test split); return data.yaml.
+    The class names are ``env_cfg.version``'s: v1 adds ``painting``."""
+    from rfsg.envs.scenes import classes_of
 
     root = Path(root)
     counts = {
@@ -93,7 +94,7 @@ def render_dataset(env_cfg: EnvConfig, root: str | Path, *, train_scenes: int, t
         "train": "images/train",
         "val": "images/val",
         "test": "images/test",
-        "names": dict(enumerate(CLASSES)),
+        "names": dict(enumerate(classes_of(env_cfg.version))),
         "rfsg_counts": counts,
     }
     path = root / "data.yaml"

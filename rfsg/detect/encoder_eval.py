@@ -83,7 +83,7 @@ def scene_pairs(scene, space, n_pos: int, n_neg: int, rng: np.random.Generator, 
     return out
 
 
-def render_pairs(split: str, pairs: int, resolution: int = 128, seed: int = 0, per_scene: int = 20, version: str = "v0"):
+def render_pairs(split: str, pairs: int, resolution: int = 128, seed: int = 0, per_scene: int = 20, version: str = "v1"):
     """Render ``pairs`` view pairs (half positives) of ``split``'s multi-room scenes of benchmark
     ``version``, ``per_scene`` per scene.
 
@@ -136,7 +136,7 @@ def load_encoder(path: str | None, seed: int = 0):
 
 
 def evaluate(encoders: dict, split: str = "test", pairs: int = 2000, resolution: int = 128, seed: int = 0,
-             version: str = "v0") -> dict:
+             version: str = "v1") -> dict:
     """ROC-AUC of every ``{name: NodeEncoder}`` on the same rendered pairs."""
     images, labels, _ = render_pairs(split, pairs, resolution, seed, version=version)
     report = {"split": split, "version": version, "pairs": int(len(labels)), "positives": int(labels.sum()),

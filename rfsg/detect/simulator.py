@@ -21,6 +21,7 @@ import numpy as np
 
 from rfsg.detect.base import check_images, pack_detections
 from rfsg.envs.config import EnvConfig
+from rfsg.envs.scenes import classes_of
 
 
 class SimulatorDetector:
@@ -31,7 +32,8 @@ class SimulatorDetector:
         self.ground_truth = ground_truth
         self.noise = dict(jitter=env_cfg.det_box_jitter, miss_rate=env_cfg.det_miss_rate,
                           false_positives=env_cfg.det_false_positives,
-                          confidence_noise=env_cfg.det_confidence_noise)
+                          confidence_noise=env_cfg.det_confidence_noise,
+                          num_classes=len(classes_of(env_cfg.version)))
         self.max_detections = max_detections or env_cfg.max_detections
         self.rng = np.random.default_rng(seed)
 

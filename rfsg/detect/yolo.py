@@ -14,8 +14,10 @@ import numpy as np
 
 from rfsg.detect.base import check_images, pack_detections
 
-SHIPPED_WEIGHTS = Path(__file__).resolve().parent.parent / "data" / "detectors" / "yolo_miniworld.pt"
-"""Weights trained by ``rfsg detector train`` on the embedded benchmark (docs/detection.md)."""
+_DETECTORS = Path(__file__).resolve().parent.parent / "data" / "detectors"
+SHIPPED_WEIGHTS = {"v0": _DETECTORS / "yolo_miniworld.pt", "v1": _DETECTORS / "yolo_miniworld_v1.pt"}
+"""Per benchmark version, the weights ``rfsg detector train`` made on its scenes (docs/detection.md):
+v1's add the ``painting`` class."""
 
 
 def missing_weights_error(path: Path) -> FileNotFoundError:
@@ -37,7 +39,9 @@ class YoloDetector:
         iou_threshold: float = 0.45,
         max_detections: int = 16,
         imgsz: int | None = None,
+        version: str = "v1",
     ):
+        """``weights=None`` takes the shipped weights of benchmark ``version``."""
         import torch
 
         from rfsg.detect.ultralytics_offline import import_ultralytics
@@ -45,7 +49,7 @@ class YoloDetector:
         import_ultralytics()
         from ultralytics.nn.tasks import load_checkpoint
 
-        path = Path(weights) if weights is not None else SHIPPED_WEIGHTS
+        path = Path(weights) if weights is not None else SHIPPED_WEIGHTS[version]
         if not path.is_file():
             raise missing_weights_error(path)
         self.device = torch.device(device)

@@ -20,10 +20,11 @@ from rfsg.envs.config import EnvConfig
 _ACTIONS = np.array([1, 1, 1, 2, 3])
 
 
-def bench_single(resolution: int, steps: int, seed: int = 0, version: str = "v0", msaa: int = 0) -> dict:
+def bench_single(resolution: int, steps: int, seed: int = 0, version: str = "v1", msaa: int = 0,
+                 detections: bool = True) -> dict:
     from rfsg.envs.imagenav import ImageNavEnv
 
-    env = ImageNavEnv(config=EnvConfig(resolution=resolution, version=version, msaa=msaa), seed=seed)
+    env = ImageNavEnv(config=EnvConfig(resolution=resolution, version=version, msaa=msaa, detections=detections), seed=seed)
     env.reset()
     actions = np.random.default_rng(seed).choice(_ACTIONS, size=steps + 50)
     for a in actions[:50]:  # warm up caches
@@ -41,7 +42,8 @@ def bench_single(resolution: int, steps: int, seed: int = 0, version: str = "v0"
         env.reset()
     reset_ms = (time.perf_counter() - t1) / 20 * 1e3
     env.close()
-    return {"mode": "single", "version": version, "msaa": msaa, "resolution": resolution, "num_envs": 1, "steps": steps,
+    return {"mode": "single", "version": version, "msaa": msaa, "detections": detections, "resolution": resolution,
+            "num_envs": 1, "steps": steps,
             "steps_per_s": round(steps / dt, 1), "ms_per_step": round(dt / steps * 1e3, 3),
             # CPU time of all the process's threads (llvmpipe renders in its own): the speed an idle
             # core would give, when other work shares the machine.
@@ -77,13 +79,16 @@ def bench_fourrooms(resolution: int, steps: int, seed: int = 0) -> dict:
 
 
 def compare(resolution: int = 128, steps: int = 500, rounds: int = 3) -> list[dict]:
-    """v0, v1 (MSAA 4 and 1) and MiniWorld-FourRooms-v0 side by side: ``rounds`` interleaved rounds in
-    one process, fresh envs each time (they share display list 1), best round of each reported."""
-    settings = [("fourrooms", None, None), ("v0", "v0", 4), ("v1", "v1", 4), ("v0 msaa1", "v0", 1), ("v1 msaa1", "v1", 1)]
+    """v0, v1 (MSAA 4 and 1, v1 also without detections) and MiniWorld-FourRooms-v0 side by side:
+    ``rounds`` interleaved rounds in one process, fresh envs each time (they share the display lists),
+    best round of each reported."""
+    settings = [("fourrooms", None, None, True), ("v0", "v0", 4, True), ("v1 msaa4", "v1", 4, True),
+                ("v0 msaa1", "v0", 1, True), ("v1", "v1", 1, True), ("v1 no det", "v1", 1, False)]
     best: dict[str, dict] = {}
     for _ in range(rounds):
-        for name, version, msaa in settings:
-            rec = bench_fourrooms(resolution, steps) if version is None else bench_single(resolution, steps, 0, version, msaa)
+        for name, version, msaa, det in settings:
+            rec = (bench_fourrooms(resolution, steps) if version is None
+                   else bench_single(resolution, steps, 0, version, msaa, det))
             if name not in best or rec["steps_per_s"] > best[name]["steps_per_s"]:
                 best[name] = dict(rec, setting=name)
     base = best["fourrooms"]["steps_per_s"]

@@ -23,7 +23,7 @@ def register(sub) -> None:
     g.add_argument("--seed", type=int, default=0)
     g.add_argument("--out", help="output .json.gz (default rfsg/data/episodes/<split>_<difficulty>.json.gz)")
     g.add_argument("--shipped", action="store_true", help="regenerate all shipped sets (val/test/test_unseen x easy/medium/hard)")
-    g.add_argument("--version", choices=("v0", "v1"), default="v0",
+    g.add_argument("--version", choices=("v0", "v1"), default="v1",
                    help="benchmark: v1 scenes, and goals checked by rendering them (shipped under rfsg/data/episodes/v1)")
     g.set_defaults(func=_generate)
 

@@ -13,9 +13,10 @@ from rfsg.errors import ConfigError
 class EnvConfig:
     backend: Literal["miniworld", "habitat"] = "miniworld"
     """Simulator: the embedded MiniWorld apartments, or habitat-lab (Gibson/HM3D, see docs/habitat.md)."""
-    version: Literal["v0", "v1"] = "v0"
-    """MiniWorld benchmark: v0 (``rfsg/ImageNav-v0``) or v1 (``-v1``: per-room looks, paintings, furniture,
-    goals that show a landmark; docs/envs.md). Picks the scenes and the shipped episode sets."""
+    version: Literal["v0", "v1"] = "v1"
+    """MiniWorld benchmark: v1 (``rfsg/ImageNav-v1``: per-room looks, paintings, furniture, goals that show
+    a landmark; docs/envs.md) or v0 (``-v0``, kept unchanged so that v0 results reproduce). Picks the
+    scenes, the shipped episode sets and the shipped YOLO weights."""
     split: str = "train"
     """Scene split: train, val, test or test_unseen (held-out textures, larger layouts)."""
     resolution: int = 128

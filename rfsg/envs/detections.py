@@ -42,9 +42,10 @@ def boxes_from_ids(ids: np.ndarray, class_ids: np.ndarray, min_pixels: int) -> n
 
 
 def apply_noise(boxes: np.ndarray, rng: np.random.Generator, *, jitter: float, miss_rate: float,
-                false_positives: float, confidence_noise: float) -> np.ndarray:
+                false_positives: float, confidence_noise: float, num_classes: int = len(CLASSES)) -> np.ndarray:
     """Detector-like corruption of ground-truth rows (x1, y1, x2, y2, conf, class_id): misses, box jitter,
-    confidence noise and Poisson false positives; returns rows sorted by confidence."""
+    confidence noise and Poisson false positives of a uniform class among ``num_classes`` (v0's 11 by
+    default; v1's env passes 12); returns rows sorted by confidence."""
     out = boxes[:, :6].astype(np.float64)
     if miss_rate > 0:
         out = out[rng.random(len(out)) >= miss_rate]
@@ -61,7 +62,7 @@ def apply_noise(boxes: np.ndarray, rng: np.random.Generator, *, jitter: float, m
         size = rng.uniform(0.05, 0.4, size=(n_fp, 2))
         centre = rng.uniform(0.0, 1.0, size=(n_fp, 2))
         fp = np.concatenate([np.clip(centre - size / 2, 0, 1), np.clip(centre + size / 2, 0, 1),
-                             rng.uniform(0.25, 1.0, size=(n_fp, 1)), rng.integers(len(CLASSES), size=(n_fp, 1))], axis=1)
+                             rng.uniform(0.25, 1.0, size=(n_fp, 1)), rng.integers(num_classes, size=(n_fp, 1))], axis=1)
         out = np.concatenate([out, fp])
     order = np.argsort(-out[:, 4], kind="stable")
     return out[order].astype(np.float32)

@@ -226,7 +226,7 @@ def scene_indices(split: str, num_scenes: int, min_rooms: int, max_rooms: int) -
 
 def generate_episodes(split: str, seed: int, count: int, difficulty: str | None = None, *, agent_radius: float = 0.2,
                       hfov: float = 90.0, min_view_depth: float = 1.5, cell_size: float = 0.1,
-                      min_rooms: int = 2, max_rooms: int = 8, version: str = "v0",
+                      min_rooms: int = 2, max_rooms: int = 8, version: str = "v1",
                       goal_ok_for=None, open_necks: bool = True) -> list[Episode]:
     """``count`` episodes of ``split`` (one difficulty bin, or 1.5-10 m), a pure function of the arguments.
 

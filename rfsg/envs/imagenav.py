@@ -7,14 +7,15 @@ Observations: ``rgb`` and ``imagegoal`` (uint8 H x W x 3), ``detections`` (float
 ``num_detections`` (int64 (1,)), and the goal view's ``imagegoal_detections`` /
 ``imagegoal_num_detections`` (same format, computed once per episode when the goal is rendered,
 through the same noise model). Actions in Habitat numbering: 0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT,
-3 TURN_RIGHT, 4 MOVE_BACKWARD (``num_actions=4`` drops the last). MiniWorld compiles every scene
-into display list 1, shared by all envs of a process; an env recompiles it (5 ms) when another env
-has overwritten it, so several envs in one process are correct but slow: use one per process.
+3 TURN_RIGHT, 4 MOVE_BACKWARD (``num_actions=4`` drops the last). Each scene is compiled into display
+lists 1.., shared by all envs of a process; an env recompiles them (5 ms) when another env has
+overwritten them, so several envs in one process are correct but slow: use one per process.
 """
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import dataclasses
 import difflib
 import io
@@ -28,11 +29,12 @@ from gymnasium import spaces
 from rfsg.envs import task
 from rfsg.envs._gl import Framebuffer, import_miniworld, renderer_error
 from rfsg.envs.config import EnvConfig
+from rfsg.envs.culling import bounding_sphere, frustum_planes, spheres_in_view
 from rfsg.envs.detections import apply_noise, boxes_from_ids, pack
 from rfsg.envs.episodes import Episode, episode_set_path, load_episodes, sample_episode, scene_indices
 from rfsg.envs.geodesic import FreeSpace
 from rfsg.envs.supervision import goal_relative
-from rfsg.envs.scenes import CLASSES, CLASSES_V1, DOOR_HEIGHT, WALL_HEIGHT, Scene, get_scene, scene_of
+from rfsg.envs.scenes import DOOR_HEIGHT, WALL_HEIGHT, Scene, classes_of, get_scene, scene_of
 
 import_miniworld()
 from miniworld.entity import Agent, Box, ImageFrame, MeshEnt  # noqa: E402
@@ -40,6 +42,9 @@ from miniworld.opengl import Texture  # noqa: E402
 from pyglet import gl  # noqa: E402
 from miniworld.miniworld import MiniWorldEnv  # noqa: E402
 from miniworld.params import DEFAULT_PARAMS  # noqa: E402
+
+_NEAR = 0.04
+"""Near clipping plane (m), MiniWorld's."""
 
 
 class _StaticBox(Box):
@@ -130,7 +135,7 @@ class ImageNavEnv(MiniWorldEnv):
         self._in_init = False
         self.action_space = spaces.Discrete(cfg.num_actions)
         img = spaces.Box(0, 255, (cfg.resolution, cfg.resolution, 3), np.uint8)
-        self.classes = CLASSES_V1 if cfg.version == "v1" else CLASSES
+        self.classes = classes_of(cfg.version)
         det = spaces.Box(0.0, np.tile(np.array([1, 1, 1, 1, 1, len(self.classes) - 1], np.float32), (cfg.max_detections, 1)),
                          (cfg.max_detections, 6), np.float32)
         count = spaces.Box(0, cfg.max_detections, (1,), np.int64)
@@ -327,13 +332,18 @@ class ImageNavEnv(MiniWorldEnv):
     def render(self):
         return self.render_obs()
 
-    _list_owner = None  # the env whose scene is in MiniWorld's display list 1 (shared by all contexts of a process)
+    _list_owner = None  # the env whose scene is in display lists 1.. (shared by all contexts of a process)
+    _list_count = 0  # how many display lists (from 1) that scene holds
 
     def _render_static(self):
-        """MiniWorld's static display list, with each object's id (index + 1) written to the stencil buffer."""
+        """The scene's display lists: 2 holds the lights and rooms, 3 + k the k-th static entity with
+        its object id (index + 1 in ``self._objects``) written to the stencil buffer, and 1 calls them
+        all (MiniWorld's static list, which its own top view draws). Each entity gets a bounding
+        sphere for view-frustum culling (``rfsg.envs.culling``)."""
         stencil_id = {id(ent): k + 1 for k, (ent, _) in enumerate(self._objects)}
-        gl.glDeleteLists(1, 1)
-        gl.glNewList(1, gl.GL_COMPILE)
+        if ImageNavEnv._list_count:
+            gl.glDeleteLists(1, ImageNavEnv._list_count)
+        gl.glNewList(2, gl.GL_COMPILE)
         gl.glLightfv(gl.GL_LIGHT0, gl.GL_POSITION, (gl.GLfloat * 4)(*self.light_pos, 1))
         gl.glLightfv(gl.GL_LIGHT0, gl.GL_AMBIENT, (gl.GLfloat * 4)(*self.light_ambient))
         gl.glLightfv(gl.GL_LIGHT0, gl.GL_DIFFUSE, (gl.GLfloat * 4)(*self.light_color))
@@ -346,15 +356,35 @@ class ImageNavEnv(MiniWorldEnv):
         gl.glStencilFunc(gl.GL_ALWAYS, 0, 0xFF)
         for room in self.rooms:
             room._render()
-        for ent in self.entities:
+        gl.glEndList()
+        spheres = []
+        for k, ent in enumerate(self.entities):
+            gl.glNewList(3 + k, gl.GL_COMPILE)
             gl.glStencilFunc(gl.GL_ALWAYS, stencil_id.get(id(ent), 0), 0xFF)
             ent.render()
-        gl.glStencilFunc(gl.GL_ALWAYS, 0, 0xFF)
+            gl.glStencilFunc(gl.GL_ALWAYS, 0, 0xFF)
+            gl.glEndList()
+            spheres.append(bounding_sphere(ent))
+        n = len(self.entities)
+        self._entity_lists = np.arange(3, 3 + n, dtype=np.uint32)
+        self._always_drawn = np.array([s is None for s in spheres], bool)
+        self._sphere_centres = np.array([s[0] if s else np.zeros(3) for s in spheres]).reshape(n, 3)
+        self._sphere_radii = np.array([s[1] if s else 0.0 for s in spheres])
+        gl.glNewList(1, gl.GL_COMPILE)
+        gl.glCallList(2)
+        self._call_lists(self._entity_lists)
         gl.glEndList()
-        ImageNavEnv._list_owner = self
+        ImageNavEnv._list_owner, ImageNavEnv._list_count = self, 2 + n
 
-    def render_obs(self, frame_buffer=None):
-        """Render the agent's view (MiniWorld's render_obs, plus object ids in the stencil buffer)."""
+    @staticmethod
+    def _call_lists(ids: np.ndarray) -> None:
+        if len(ids):
+            ids = np.ascontiguousarray(ids, np.uint32)
+            gl.glCallLists(len(ids), gl.GL_UNSIGNED_INT, ids.ctypes.data_as(ctypes.c_void_p))
+
+    def render_obs(self, frame_buffer=None, cull: bool = True):
+        """Render the agent's view (MiniWorld's render_obs, plus object ids in the stencil buffer).
+        ``cull=False`` draws every entity, the reference the culled image is tested against."""
         fb = frame_buffer if frame_buffer is not None else self.obs_fb
         if ImageNavEnv._list_owner is not self:  # another env in this process compiled its scene over ours
             self._render_static()
@@ -369,11 +399,17 @@ class ImageNavEnv(MiniWorldEnv):
         gl.glClear(gl.GL_COLOR_BUFFER_BIT | gl.GL_DEPTH_BUFFER_BIT | gl.GL_STENCIL_BUFFER_BIT)
         gl.glMatrixMode(gl.GL_PROJECTION)
         gl.glLoadIdentity()
-        gl.gluPerspective(self.agent.cam_fov_y, fb.width / float(fb.height), 0.04, 100.0)
+        gl.gluPerspective(self.agent.cam_fov_y, fb.width / float(fb.height), _NEAR, 100.0)
         gl.glMatrixMode(gl.GL_MODELVIEW)
         gl.glLoadIdentity()
-        gl.gluLookAt(*self.agent.cam_pos, *(self.agent.cam_pos + self.agent.cam_dir), 0, 1.0, 0.0)
-        gl.glCallList(1)
+        eye, forward = self.agent.cam_pos, self.agent.cam_dir
+        gl.gluLookAt(*eye, *(eye + forward), 0, 1.0, 0.0)
+        gl.glCallList(2)
+        drawn = self._entity_lists
+        if cull and len(drawn):
+            planes = frustum_planes(eye, forward, self.agent.cam_fov_y, fb.width / float(fb.height), _NEAR)
+            drawn = drawn[self._always_drawn | spheres_in_view(self._sphere_centres, self._sphere_radii, planes)]
+        self._call_lists(drawn)
         return fb.resolve()
 
     def view_instance_pixels(self, x: float, z: float, direction: float) -> np.ndarray:
@@ -420,7 +456,7 @@ class ImageNavEnv(MiniWorldEnv):
         cfg = self.cfg
         rows = self._boxes() if cfg.detections else np.zeros((0, 7), np.float32)
         if cfg.det_box_jitter or cfg.det_miss_rate or cfg.det_false_positives or cfg.det_confidence_noise:
-            rows = apply_noise(rows, self._noise_rng, jitter=cfg.det_box_jitter, miss_rate=cfg.det_miss_rate,
+            rows = apply_noise(rows, self._noise_rng, num_classes=len(self.classes), jitter=cfg.det_box_jitter, miss_rate=cfg.det_miss_rate,
                                false_positives=cfg.det_false_positives, confidence_noise=cfg.det_confidence_noise)
         return pack(rows, cfg.max_detections)
 
@@ -442,6 +478,13 @@ class ImageNavEnv(MiniWorldEnv):
     def geodesic_distance(self) -> float:
         """Current geodesic distance to the goal (m)."""
         return self._distance
+
+    def intersect(self, ent, pos, radius):
+        """MiniWorld's collision test; for the agent, ``_collides`` (tested equal to MiniWorld's loop over
+        every entity, which a furnished v1 apartment makes a per-step cost)."""
+        if ent is self.agent and radius == self.agent.radius and not self._in_init:
+            return bool(self._collides(np.asarray(pos, np.float64)[None])[0])
+        return super().intersect(ent, pos, radius)
 
     def _collides(self, points: np.ndarray) -> np.ndarray:
         """MiniWorld's ``intersect(agent, p, agent.radius)`` for each of the (K, 3) points at once, as a

@@ -41,6 +41,12 @@ CLASSES = ("office_chair", "office_desk", "barrel", "cone", "duckie", "medkit", 
 CLASSES_V1 = CLASSES + ("painting",)
 PAINTING_CLASS = CLASSES_V1.index("painting")
 VERSIONS = ("v0", "v1")
+
+
+def classes_of(version: str) -> tuple[str, ...]:
+    """The detection classes of benchmark ``version``: ids index this tuple."""
+    return CLASSES_V1 if version == "v1" else CLASSES
+
 COLORS = ("blue", "green", "grey", "purple", "red", "yellow")
 # (min height, max height) in metres.
 CLASS_HEIGHT = {

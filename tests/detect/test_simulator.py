@@ -74,7 +74,7 @@ def test_false_positives_are_poisson_and_uniform():
     assert abs(extra.mean() - rate) < 4 * math.sqrt(rate / FRAMES)
     assert abs(extra.var() / rate - 1) < 0.1  # Poisson: variance = mean
     assert ((fps[:, 4] >= 0.25) & (fps[:, 4] <= 1)).all() and abs(fps[:, 4].mean() - 0.625) < 0.02
-    assert np.isin(fps[:, 5], np.arange(11)).all() and len(np.unique(fps[:, 5])) == 11
+    assert np.isin(fps[:, 5], np.arange(12)).all() and len(np.unique(fps[:, 5])) == 12  # v1: paintings too
     assert (fps[:, 2:4] > fps[:, :2]).all() and ((fps[:, 2:4] - fps[:, :2]) <= 0.4 + 1e-6).all()
 
 

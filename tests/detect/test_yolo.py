@@ -103,16 +103,18 @@ def test_rejects_non_uint8_images(tmp_path):
         det(np.zeros((1, 64, 64, 3), np.float32))
 
 
-def test_shipped_weights_find_the_benchmark_objects():
+@pytest.mark.parametrize("version", ["v0", "v1"])
+def test_shipped_weights_find_the_benchmark_objects(version):
     from rfsg.detect.yolo import SHIPPED_WEIGHTS
     from rfsg.envs.imagenav import ImageNavEnv
-    from rfsg.envs.scenes import CLASSES
+    from rfsg.envs.scenes import CLASSES, CLASSES_V1
 
-    if not SHIPPED_WEIGHTS.is_file():
-        pytest.skip(f"no shipped weights at {SHIPPED_WEIGHTS}")
-    det = YoloDetector()  # detector.weights=null: the shipped file
-    assert tuple(det.names[i] for i in range(len(CLASSES))) == CLASSES
-    env = ImageNavEnv(split="test", resolution=128, seed=11, max_detections=16)
+    if not SHIPPED_WEIGHTS[version].is_file():
+        pytest.skip(f"no shipped weights at {SHIPPED_WEIGHTS[version]}")
+    det = YoloDetector(version=version)  # detector.weights=null: the version's shipped file
+    classes = CLASSES_V1 if version == "v1" else CLASSES
+    assert tuple(det.names[i] for i in range(len(det.names))) == classes
+    env = ImageNavEnv(split="test", resolution=128, seed=11, max_detections=16, version=version)
     hits = total = 0
     try:
         obs, _ = env.reset()

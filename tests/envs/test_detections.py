@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from rfsg.envs.detections import apply_noise, boxes_from_ids, pack
+from rfsg.envs.scenes import CLASSES, CLASSES_V1
 
 
 @pytest.fixture(scope="module")
@@ -84,6 +85,11 @@ def test_noise_model_statistics():
     assert np.all(jittered[:, 2] > jittered[:, 0]) and np.all(jittered[:, :4] >= 0) and np.all(jittered[:, :4] <= 1)
     noisy = apply_noise(np.repeat(gt, 5, 0), rng, jitter=0, miss_rate=0, false_positives=2, confidence_noise=0.2)
     assert np.all(np.diff(noisy[:, 4]) <= 0) and np.all((noisy[:, 4] >= 0.01) & (noisy[:, 4] <= 1))
+    # False positives draw a uniform class of the benchmark: v0's 11 by default, v1's 12 with paintings.
+    for n, top in ((len(CLASSES), len(CLASSES) - 1), (len(CLASSES_V1), len(CLASSES_V1) - 1)):
+        fp = np.concatenate([apply_noise(gt[:0], rng, jitter=0, miss_rate=0, false_positives=3.0, confidence_noise=0,
+                                         num_classes=n) for _ in range(300)])
+        assert set(fp[:, 5].astype(int)) == set(range(top + 1))
 
 
 def test_pack_truncates_to_k():

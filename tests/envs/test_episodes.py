@@ -48,7 +48,7 @@ def test_generation_is_a_function_of_split_and_seed():
 @pytest.mark.parametrize("difficulty", list(DIFFICULTIES))
 def test_episodes_respect_bins_reachability_and_goal_views(difficulty):
     lo, hi = DIFFICULTIES[difficulty]
-    for ep in generate_episodes("test", 5, 3, difficulty):
+    for ep in generate_episodes("test", 5, 3, difficulty, version="v0"):
         assert ep.info["difficulty"] == difficulty and lo <= ep.info["geodesic_distance"] <= hi
         scene = get_scene(ep.scene_id)
         field = FreeSpace(scene, 0.2).distance_field(*ep.goal_xz)
@@ -72,7 +72,7 @@ def test_shipped_sets(tmp_path):
     eps = load_episodes(episode_set_path("test_easy"))
     assert len(eps) == 50 and all(e.scene_id.startswith("test/") for e in eps)
     # What `rfsg episodes generate --shipped` writes, byte for byte (v0's sets: the grid they were drawn on).
-    save_episodes(generate_episodes("test", 0, 50, "easy", open_necks=False), tmp_path / "test_easy.json.gz")
+    save_episodes(generate_episodes("test", 0, 50, "easy", version="v0", open_necks=False), tmp_path / "test_easy.json.gz")
     assert (tmp_path / "test_easy.json.gz").read_bytes() == episode_set_path("test_easy").read_bytes()
 
 

@@ -69,6 +69,8 @@ def test_scipy_field_matches_naive_dijkstra():
 
 
 def test_free_cells_are_exactly_where_miniworld_lets_the_agent_stand(env):
+    from miniworld.miniworld import MiniWorldEnv  # its own intersect, not the env's vectorised one
+
     env.reset(seed=3)
     space = env._space
     rng = np.random.default_rng(0)
@@ -78,7 +80,7 @@ def test_free_cells_are_exactly_where_miniworld_lets_the_agent_stand(env):
     for i, j in picks:
         x, z = space.centres[i, j]
         inside = env.scene.room_index(x, z) >= 0
-        ok = inside and not env.intersect(env.agent, np.array([x, 0.0, z]), env.agent.radius)
+        ok = inside and not MiniWorldEnv.intersect(env, env.agent, np.array([x, 0.0, z]), env.agent.radius)
         agree += ok == bool(space.free[i, j])
     assert agree == len(picks)
 

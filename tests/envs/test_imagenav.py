@@ -43,7 +43,7 @@ def test_a_second_env_in_the_process_renders_the_same(env):
     from rfsg.envs.imagenav import ImageNavEnv
 
     obs, _ = env.reset(seed=7)
-    other = ImageNavEnv(split="test", resolution=64, seed=7)
+    other = ImageNavEnv(split="test", resolution=64, seed=7, version="v0")
     try:
         obs2, _ = other.reset()
         np.testing.assert_array_equal(obs["rgb"], obs2["rgb"])
@@ -156,7 +156,7 @@ def test_episode_list_plays_in_order(env):
     from rfsg.envs.imagenav import ImageNavEnv
 
     eps = load_episodes(episode_set_path("val_hard"))[:3]
-    env2 = ImageNavEnv(split="val", resolution=32, episodes=eps)
+    env2 = ImageNavEnv(split="val", resolution=32, episodes=eps, version="v0")
     try:
         ids = [env2.reset()[1] and env2.episode.episode_id for _ in range(4)]
     finally:
@@ -171,7 +171,7 @@ def test_episode_that_starts_at_the_goal_scores_spl_of_success(env):
     ep = load_episodes(episode_set_path("test_easy"))[0]
     ep = Episode(episode_id="at_goal", scene_id=ep.scene_id, start_position=list(ep.goals[0]["position"]),
                  start_rotation=ep.start_rotation, goals=ep.goals, info={"goal_rotation": ep.info["goal_rotation"]})
-    env2 = ImageNavEnv(split="test", resolution=32, episodes=[ep])
+    env2 = ImageNavEnv(split="test", resolution=32, episodes=[ep], version="v0")
     try:
         env2.reset()
         *_, terminated, _, info = env2.step(0)

@@ -142,6 +142,19 @@ def test_v0_renders_are_unchanged(env):
     assert not env.scene.paintings
 
 
+def test_registered_ids_pin_their_version():
+    import rfsg  # noqa: F401
+
+    for version in ("v0", "v1"):
+        env = gym.make(f"rfsg/ImageNav-{version}", split="val", resolution=32).unwrapped
+        try:
+            assert env.cfg.version == version
+            env.reset(seed=0)
+            assert env.scene.scene_id.startswith("val/" if version == "v0" else "v1/val/")
+        finally:
+            env.close()
+
+
 def test_eval_and_configs_select_v1_sets():
     import dataclasses
 
@@ -149,7 +162,7 @@ def test_eval_and_configs_select_v1_sets():
     from rfsg.eval.evaluate import select_episodes
 
     cfg = Config()
-    assert cfg.env.version == "v0"  # the default stays v0 until the training runs switch
+    assert cfg.env.version == "v1"  # v1 is the default benchmark; v0 stays selectable
     for version, prefix in (("v0", "test/"), ("v1", "v1/test/")):
         c = dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, version=version),
                                 eval=dataclasses.replace(cfg.eval, split="test", difficulty="all", episodes=2))

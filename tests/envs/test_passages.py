@@ -92,13 +92,13 @@ def test_generation_rejects_scenes_whose_grid_closes_a_passage(monkeypatch):
     import rfsg.envs.passages as passages
 
     monkeypatch.setattr(passages, "add_portals", lambda space, r: [])  # the grid before the fix, checked
-    eps = generate_episodes("test", 0, 12, "easy")
+    eps = generate_episodes("test", 0, 12, "easy", version="v0")
     assert len(eps) == 12
     for ep in eps:
         scene = make_scene("test", int(ep.scene_id.split("/")[1]))
         assert not closed_necks(scene, FreeSpace(scene, 0.2, open_necks=False), 0.2), ep.scene_id
     monkeypatch.undo()
-    unchecked = generate_episodes("test", 0, 12, "easy", open_necks=False)
+    unchecked = generate_episodes("test", 0, 12, "easy", version="v0", open_necks=False)
     assert any(closed_necks(s, FreeSpace(s, 0.2, open_necks=False), 0.2)
                for s in {make_scene("test", int(e.scene_id.split("/")[1])) for e in unchecked})
 

@@ -4,7 +4,7 @@ from rfsg.envs.imagenav import ImageNavEnv
 
 
 def test_autoreset_after_seeded_reset_moves_on():
-    env = ImageNavEnv(episodes="test_easy", resolution=64, seed=3)
+    env = ImageNavEnv(episodes="test_easy", resolution=64, seed=3, version="v0")
     try:
         _, info0 = env.reset(seed=0)
         first = env.episode.episode_id

@@ -54,6 +54,8 @@ def test_env_infos_carry_the_expert_and_the_goal():
 def test_vectorised_collisions_equal_miniworld_intersect():
     from rfsg.envs.imagenav import ImageNavEnv
 
+    from miniworld.miniworld import MiniWorldEnv  # its own loop over entities: the reference
+
     env = ImageNavEnv(split="test", resolution=64, seed=0, num_actions=4, detections=False)
     try:
         env.reset(seed=0)
@@ -62,7 +64,7 @@ def test_vectorised_collisions_equal_miniworld_intersect():
         hits = 0
         for _ in range(400):
             pts = env.agent.pos[None] + 0.25 * np.stack([np.cos(headings), np.zeros(12), -np.sin(headings)], 1)
-            ref = np.array([bool(env.intersect(env.agent, q, env.agent.radius)) for q in pts])
+            ref = np.array([bool(MiniWorldEnv.intersect(env, env.agent, q, env.agent.radius)) for q in pts])
             assert np.array_equal(env._collides(pts), ref)
             hits += int(ref.sum())
             _, _, term, trunc, _ = env.step(int(rng.choice([1, 1, 1, 2, 3])))

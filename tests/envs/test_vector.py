@@ -14,7 +14,7 @@ def test_split_is_round_robin_and_deterministic():
 
 def test_vector_env_runs_episodes_and_reports_final_info():
     eps = load_episodes(episode_set_path("test_easy"))[:4]
-    envs = make_vector_env(EnvConfig(split="test", resolution=32, max_steps=60), 2, seed=3, episodes=eps)
+    envs = make_vector_env(EnvConfig(split="test", resolution=32, max_steps=60, version="v0"), 2, seed=3, episodes=eps)
     try:
         obs, infos = envs.reset()
         assert obs["rgb"].shape == (2, 32, 32, 3) and obs["detections"].shape == (2, 16, 6)
