@@ -57,7 +57,8 @@ def train_yolo(data_yaml: str | Path, cfg: DetectorTrainConfig, out_dir: str | P
 
 def evaluate_yolo(weights: str | Path, data_yaml: str | Path, *, split: str = "test", imgsz: int = 128,
                   batch: int = 32, device="cpu", conf: float = 0.001, iou: float = 0.45) -> dict:
-    """COCO-style box metrics of ``weights`` on ``split``: mAP50, mAP50-95, precision, recall."""
+    """COCO-style box metrics of ``weights`` on ``split``: mAP50, mAP50-95, precision, recall, and
+    AP50 of each class present in the split."""
     from rfsg.detect.ultralytics_offline import import_ultralytics
 
     import_ultralytics()
@@ -69,8 +70,10 @@ def evaluate_yolo(weights: str | Path, data_yaml: str | Path, *, split: str = "t
         exist_ok=True,
     )
     box = metrics.box
+    names = metrics.names
     return {"map50": float(box.map50), "map50_95": float(box.map), "precision": float(box.mp),
-            "recall": float(box.mr)}
+            "recall": float(box.mr),
+            "map50_by_class": {names[int(c)]: float(ap) for c, ap in zip(box.ap_class_index, box.ap50)}}
 
 
 def render_in_subprocess(env_cfg: EnvConfig, cfg: DetectorTrainConfig, root: Path, seed: int) -> Path:

@@ -10,6 +10,7 @@ pytest.importorskip("ultralytics", reason="needs the yolo extra (make install-yo
 
 from rfsg.cli import main  # noqa: E402
 from rfsg.detect.yolo import YoloDetector  # noqa: E402
+from rfsg.envs.scenes import CLASSES_V1  # noqa: E402
 
 pytestmark = pytest.mark.yolo
 
@@ -42,8 +43,11 @@ def test_tiny_training_writes_weights_that_load(tmp_path, no_network, capsys):
     labels = sorted((out / "dataset" / "labels" / "train").glob("*.txt"))
     assert len(labels) == 8 and len(list((out / "dataset" / "images" / "test").glob("*.png"))) == 4
 
-    det = YoloDetector(out / "best.pt", max_detections=16)
-    assert det.imgsz == 64 and len(det.names) == 11 and det.names[0] == "office_chair"
+    by_class = report["test"]["map50_by_class"]
+    assert by_class and set(by_class) <= set(CLASSES_V1) and all(0.0 <= v <= 1.0 for v in by_class.values())
+
+    det = YoloDetector(out / "best.pt", max_detections=16)  # the default benchmark, v1: paintings are class 11
+    assert det.imgsz == 64 and tuple(det.names[i] for i in range(len(det.names))) == CLASSES_V1
     boxes, counts = det(np.zeros((2, 64, 64, 3), np.uint8))
     assert boxes.shape == (2, 16, 6) and counts.shape == (2,)
     assert no_network == [], f"ultralytics tried to reach the network: {no_network}"
