@@ -10,8 +10,10 @@ On the 150 shipped ``test`` goals of each version (128 px, the stencil instance 
 3. **Thumbnail retrieval**: for every ``--retrieval-every``-th goal (1: all 150), 20 frames within 1 m and
    45 degrees of the goal pose and 200 random reachable frames of the apartment; the goal's nearest neighbour among them by
    L2 distance on 16 x 16 grey thumbnails must be one of the 20 (or any frame meeting that rule).
+   Repeated for ``--retrieval-draws`` independent draws of the frames (default 3), because one draw of
+   150 goals moves by about 10 goals between draws; each draw has its own random stream.
 
-usage: python benchmarks/landmarks.py [--frames 200] [--retrieval-every 1] [--json outputs/landmarks.json] [--docs]
+usage: python benchmarks/landmarks.py [--frames 200] [--retrieval-every 1] [--retrieval-draws 3] [--json outputs/landmarks.json] [--docs]
   --docs  write the table into docs/envs.md between <!-- landmarks --> and <!-- /landmarks -->
 """
 
@@ -44,15 +46,31 @@ def render(env, x, z, d):
     return rgb, px
 
 
-def measure(version: str, frames: int, seed: int = 0, retrieval_every: int = 1) -> dict:
+def retrieve(env, ep, goal_rgb, reach, rng) -> bool:
+    """One draw of the thumbnail check: is the goal's nearest neighbour within 1 m and 45 degrees?"""
+    gx, gz = ep.goal_xz
+    g = thumb(goal_rgb)
+    close = reach[np.hypot(reach[:, 0] - gx, reach[:, 1] - gz) <= 1.0]
+    poses = [(*close[rng.integers(len(close))], ep.goal_dir + rng.uniform(-math.pi / 4, math.pi / 4)) for _ in range(20)]
+    poses += [(*reach[rng.integers(len(reach))], rng.uniform(-math.pi, math.pi)) for _ in range(200)]
+    dist = [np.linalg.norm(thumb(render(env, x, z, d)[0]) - g) for x, z, d in poses]
+    x, z, d = poses[int(np.argmin(dist))]
+    err = abs((d - ep.goal_dir + math.pi) % (2 * math.pi) - math.pi)
+    return math.hypot(x - gx, z - gz) <= 1.0 and err <= math.pi / 4
+
+
+def measure(version: str, frames: int, seed: int = 0, retrieval_every: int = 1, retrieval_draws: int = 3) -> dict:
     from rfsg.envs.episodes import episode_set_path, load_episodes, shipped_set_name
     from rfsg.envs.imagenav import ImageNavEnv
 
     env = ImageNavEnv(split="test", resolution=128, version=version)
     rng = np.random.default_rng(seed)
+    draws = [np.random.default_rng([seed, 1, k]) for k in range(retrieval_draws)]
     area = 128 * 128
     eps = [e for d in ("easy", "medium", "hard") for e in load_episodes(episode_set_path(shipped_set_name(version, "test", d)))]
-    counts, shares, informative, landmark, retrieved, retrieved_blank = [], [], [], [], [], []
+    counts, shares, informative, landmark = [], [], [], []
+    retrieved, retrieved_blank = np.zeros(retrieval_draws, int), np.zeros(retrieval_draws, int)
+    tried = tried_blank = 0
     for k, ep in enumerate(eps):
         env.reset(options={"episode": ep})
         scene, field = env.scene, env.distance_field
@@ -74,23 +92,19 @@ def measure(version: str, frames: int, seed: int = 0, retrieval_every: int = 1) 
             hits += bool(np.any((px >= 2) & shown))
         landmark.append(hits / frames)
         if k % retrieval_every == 0:  # thumbnail nearest neighbour
-            g = thumb(goal_rgb)
-            close = reach[np.hypot(reach[:, 0] - gx, reach[:, 1] - gz) <= 1.0]
-            poses = [(*close[rng.integers(len(close))], ep.goal_dir + rng.uniform(-math.pi / 4, math.pi / 4)) for _ in range(20)]
-            poses += [(*reach[rng.integers(len(reach))], rng.uniform(-math.pi, math.pi)) for _ in range(200)]
-            dist = [np.linalg.norm(thumb(render(env, x, z, d)[0]) - g) for x, z, d in poses]
-            x, z, d = poses[int(np.argmin(dist))]
-            err = abs((d - ep.goal_dir + math.pi) % (2 * math.pi) - math.pi)
-            ok = math.hypot(x - gx, z - gz) <= 1.0 and err <= math.pi / 4
-            retrieved.append(ok)
+            ok = np.array([retrieve(env, ep, goal_rgb, reach, r) for r in draws], int)
+            retrieved += ok
+            tried += 1
             if not shown.any():
-                retrieved_blank.append(ok)
+                retrieved_blank += ok
+                tried_blank += 1
     env.close()
     return {"version": version, "goals": len(eps), "frames_per_goal": frames,
             "no_object": float(np.mean(np.array(counts) == 0)), "median_objects": float(np.median(counts)),
             "median_share": float(np.median(shares)), "informative": float(np.mean(informative)),
             "landmark_frames": float(np.mean(landmark)), "landmark_goals_none": float(np.mean(np.array(landmark) == 0)),
-            "retrieval": [int(sum(retrieved)), len(retrieved)], "retrieval_no_object": [int(sum(retrieved_blank)), len(retrieved_blank)]}
+            "retrieval": [int(retrieved.sum()), tried * retrieval_draws], "retrieval_by_draw": retrieved.tolist(),
+            "retrieval_goals": tried, "retrieval_no_object": [int(retrieved_blank.sum()), tried_blank * retrieval_draws]}
 
 
 def table(rows: list[dict], meta: str) -> str:
@@ -98,13 +112,15 @@ def table(rows: list[dict], meta: str) -> str:
            "median_share": lambda r: f"{100 * r['median_share']:.1f}%", "informative": lambda r: f"{100 * r['informative']:.1f}%",
            "landmark_frames": lambda r: f"{100 * r['landmark_frames']:.1f}%",
            "landmark_goals_none": lambda r: f"{100 * r['landmark_goals_none']:.1f}%",
-           "retrieval": lambda r: "{}/{}".format(*r["retrieval"]),
+           "retrieval": lambda r: "{}/{} ({:.1f}%; by draw {})".format(
+               *r["retrieval"], 100 * r["retrieval"][0] / max(r["retrieval"][1], 1), ", ".join(map(str, r["retrieval_by_draw"]))),
            "retrieval_no_object": lambda r: "{}/{}".format(*r["retrieval_no_object"])}
     names = {"no_object": "goal views with no object or painting", "median_objects": "median instances in a goal view",
              "median_share": "median pixel share of objects and paintings", "informative": "goal views passing the 1% rule",
              "landmark_frames": "frames (goal room + rooms through a door, >= 2 m) that see an instance of the goal view",
              "landmark_goals_none": "goals that no such frame ties to (0 of the frames)",
-             "retrieval": "thumbnail NN retrieval (within 1 m, 45 deg)", "retrieval_no_object": "  of those, goals showing no object"}
+             "retrieval": "thumbnail NN retrieval (within 1 m, 45 deg), goals x draws",
+             "retrieval_no_object": "  of those, goals showing no object"}
     lines = ["", f"| on the 150 shipped `test` goals, 128 px | {' | '.join(r['version'] for r in rows)} |",
              "|---|" + "---|" * len(rows)]
     lines += [f"| {names[k]} | {' | '.join(fmt[k](r) for r in rows)} |" for k in names]
@@ -114,14 +130,17 @@ def table(rows: list[dict], meta: str) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--frames", type=int, default=200)
+    ap.add_argument("--retrieval-draws", type=int, default=3, help="independent draws of the retrieval frames per goal")
     ap.add_argument("--retrieval-every", type=int, default=1,
                     help="thumbnail retrieval on every N-th goal (3 gives issue 12's 50 goals; 1 all 150)")
     ap.add_argument("--json", default=None)
     ap.add_argument("--docs", action="store_true")
     args = ap.parse_args(argv)
     t0 = time.time()
-    rows = [measure(v, args.frames, retrieval_every=args.retrieval_every) for v in ("v0", "v1")]
-    meta = (f"*Written by `benchmarks/landmarks.py` ({args.frames} frames per goal, seed 0, "
+    rows = [measure(v, args.frames, retrieval_every=args.retrieval_every, retrieval_draws=args.retrieval_draws)
+            for v in ("v0", "v1")]
+    meta = (f"*Written by `benchmarks/landmarks.py` ({args.frames} frames per goal, {args.retrieval_draws} retrieval "
+            f"draws, seed 0, "
             f"{time.time() - t0:.0f} s at load {os.getloadavg()[0]:.1f}).*")
     text = table(rows, meta)
     print(text)
