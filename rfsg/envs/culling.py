@@ -37,7 +37,7 @@ def frustum_planes(eye: np.ndarray, forward: np.ndarray, fov_y_deg: float, aspec
     """Inward unit normals (5, 3) and offsets (5,) of the near and four side planes of
     ``gluPerspective(fov_y, aspect, near, far) . gluLookAt(eye, eye + forward, up=+y)``: a point p is
     inside when ``normals @ p >= offsets`` for every plane (the far plane, 100 m, is beyond any scene)."""
-    # Scalar arithmetic: this runs every step, and np.cross on 3-vectors costs more than the culling saves.
+    # Scalar arithmetic: this runs every step, and np.cross on 3-vectors stood out in the step profile.
     fx, fy, fz = (float(v) for v in forward)
     n = math.sqrt(fx * fx + fy * fy + fz * fz)
     fx, fy, fz = fx / n, fy / n, fz / n
