@@ -151,6 +151,12 @@ def run_benchmark(args) -> list[dict]:
         from rfsg.errors import ConfigError
 
         raise ConfigError(f"--algos: unknown {bad or algos}; choose from {list(ALGOS)}")
+    missing = [c for c in args.configs.split(",") if not Path(c).is_file()]
+    if missing:
+        from rfsg.errors import ConfigError
+
+        raise ConfigError(f"--configs: no such config file {', '.join(missing)}; pass YAML paths such as "
+                          "configs/film.yaml,configs/rfsg.yaml")
     for config in args.configs.split(","):
         for res in (int(r) for r in args.resolutions.split(",")):
             for bf16 in precisions:

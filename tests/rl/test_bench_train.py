@@ -31,3 +31,9 @@ def test_bench_train_times_ppo_and_il_end_to_end_and_learner(tmp_path, capsys):
 def test_bench_train_rejects_an_unknown_algo(capsys):
     assert main(["bench", "train", "--algos", "ppo,sac"]) == 2
     assert "--algos: unknown ['sac']" in capsys.readouterr().err
+
+
+def test_a_missing_config_is_named_before_anything_runs(tmp_path, capsys):
+    assert main(["bench", "train", "--configs", f"{REPO / 'configs/tiny.yaml'},film"]) == 2
+    err = capsys.readouterr().err
+    assert "no such config file film" in err and "configs/film.yaml" in err
