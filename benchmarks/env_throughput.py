@@ -6,14 +6,14 @@
 
 import argparse
 import os
-import re
 import subprocess
 from pathlib import Path
 
+from rfsg.bench.docs import write_block
 from rfsg.envs.bench import compare, run
 
 REPO = Path(__file__).resolve().parent.parent
-SNIPPET = re.compile(r"(<!-- versions_bench -->)(.*?)(<!-- /versions_bench -->)", re.S)
+START, END = "<!-- versions_bench -->", "<!-- /versions_bench -->"
 LABELS = {
     "fourrooms": "MiniWorld-FourRooms-v0 (its own 4× MSAA, no detections)",
     "v0": "v0 (4× MSAA, its default)",
@@ -30,14 +30,6 @@ def versions_table(records: list[dict], meta: str) -> str:
         lines.append(f"| {LABELS[r['setting']]} | {r['steps_per_s']:.0f} | {r['ms_per_step']:.2f} | "
                      f"{r['cpu_ms_per_step']:.2f} | {r['ratio_to_fourrooms']:.2f} |")
     return "\n".join(lines + ["", meta, ""])
-
-
-def write_docs(text: str, doc: Path = REPO / "docs" / "envs.md") -> None:
-    src = doc.read_text()
-    if not SNIPPET.search(src):
-        raise SystemExit(f"{doc} has no <!-- versions_bench --> ... <!-- /versions_bench --> snippet")
-    doc.write_text(SNIPPET.sub(lambda m: m.group(1) + text + m.group(3), src))
-    print(f"wrote {doc}")
 
 
 if __name__ == "__main__":
@@ -60,4 +52,5 @@ if __name__ == "__main__":
         text = versions_table(records, meta)
         print(text)
         if a.docs:
-            write_docs(text)
+            write_block(REPO / "docs" / "envs.md", START, END, text)
+            print("wrote docs/envs.md")

@@ -23,15 +23,15 @@ import argparse
 import json
 import math
 import os
-import re
 import time
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
 
+from rfsg.bench.docs import write_block
+
 REPO = Path(__file__).resolve().parent.parent
-SNIPPET = re.compile(r"(<!-- landmarks -->)(.*?)(<!-- /landmarks -->)", re.S)
 
 
 def thumb(rgb: np.ndarray) -> np.ndarray:
@@ -148,12 +148,8 @@ def main(argv=None) -> int:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(rows, indent=1))
     if args.docs:
-        doc = REPO / "docs" / "envs.md"
-        src = doc.read_text()
-        if not SNIPPET.search(src):
-            raise SystemExit("docs/envs.md has no <!-- landmarks --> ... <!-- /landmarks --> snippet")
-        doc.write_text(SNIPPET.sub(lambda m: m.group(1) + text + m.group(3), src))
-        print(f"wrote {doc}")
+        write_block(REPO / "docs" / "envs.md", "<!-- landmarks -->", "<!-- /landmarks -->", text)
+        print("wrote docs/envs.md")
     return 0
 
 

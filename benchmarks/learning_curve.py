@@ -26,6 +26,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from rfsg.bench.docs import write_block
+
 REPO = Path(__file__).resolve().parent.parent
 FIELDS = ("run", "checkpoint", "update", "frames", "wall_time_s", "episodes", "sr", "sr_lo", "sr_hi", "spl",
           "spl_lo", "spl_hi")
@@ -114,15 +116,6 @@ def markdown(rows: list[dict], args) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_snippet(doc: Path, name: str, table: str) -> None:
-    """Replace what lies between ``<!-- learning_curve:NAME -->`` and ``<!-- /learning_curve -->`` in ``doc``."""
-    pattern = re.compile(rf"(<!-- learning_curve:{name} -->\n).*?(<!-- /learning_curve -->)", re.S)
-    text = doc.read_text()
-    if not pattern.search(text):
-        raise SystemExit(f"{doc} has no <!-- learning_curve:{name} --> ... <!-- /learning_curve --> snippet")
-    doc.write_text(pattern.sub(lambda m: m.group(1) + table + m.group(2), text))
-
-
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--train", action="append", default=[], metavar="NAME=CONFIG")
@@ -167,7 +160,7 @@ def main(argv=None) -> int:
     table = markdown(rows, args)
     (out / "curve.md").write_text(table)
     for doc in args.docs:
-        write_snippet(Path(doc), args.snippet, table)
+        write_block(doc, f"<!-- learning_curve:{args.snippet} -->\n", "<!-- /learning_curve -->", table)
     plot(rows, out / "curve.png", f"{args.split} {args.difficulty}, greedy, {args.max_steps}-step limit")
     print(f"wrote {csv_path}, {out / 'curve.png'}")
     return 0

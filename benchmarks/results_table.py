@@ -12,9 +12,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import sys
 from pathlib import Path
+
+from rfsg.bench.docs import write_block
 
 AGENTS = ("random", "film", "rfsg", "oracle")
 SPLITS = ("val", "test", "test_unseen")
@@ -60,14 +61,6 @@ def rows_table(rows: list[tuple[str, Path]]) -> str:
     return "\n".join(lines)
 
 
-def write_snippet(doc: Path, name: str, table: str) -> None:
-    pattern = re.compile(rf"(<!-- results_table:{name} -->\n).*?(<!-- /results_table -->)", re.S)
-    text = doc.read_text()
-    if not pattern.search(text):
-        raise SystemExit(f"{doc} has no <!-- results_table:{name} --> ... <!-- /results_table --> block")
-    doc.write_text(pattern.sub(lambda m: m.group(1) + table + "\n" + m.group(2), text))
-
-
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("folder", nargs="?", help="a `make results` folder of {agent}_{split}.json")
@@ -90,7 +83,7 @@ def main(argv=None) -> int:
         p.error("give a results folder or --row LABEL=SUMMARY.json")
     print(table)
     for doc in args.docs:
-        write_snippet(Path(doc), args.snippet, table)
+        write_block(doc, f"<!-- results_table:{args.snippet} -->\n", "<!-- /results_table -->", table + "\n")
     return 0
 
 

@@ -13,9 +13,12 @@ import math
 import numpy as np
 
 
-def bounding_sphere(ent) -> tuple[np.ndarray, float] | None:
-    """World-space (centre, radius) enclosing everything ``ent.render()`` draws, or None for an entity
-    whose extent is not known here (it is then always drawn)."""
+def bounding_sphere(ent) -> tuple[np.ndarray, float]:
+    """World-space (centre, radius) enclosing everything ``ent.render()`` draws; an infinite radius for
+    an entity whose extent is not known here, so that it is always drawn."""
+    from rfsg.envs._gl import import_miniworld
+
+    import_miniworld()  # headless, before miniworld.entity
     from miniworld.entity import Box, ImageFrame, MeshEnt
 
     pos = np.asarray(ent.pos, np.float64)
@@ -29,7 +32,7 @@ def bounding_sphere(ent) -> tuple[np.ndarray, float] | None:
         return pos + [0.0, ent.size[1] / 2, 0.0], float(np.linalg.norm(ent.size)) / 2
     if isinstance(ent, ImageFrame):  # centred on pos, depth towards +x before its yaw
         return pos, math.sqrt((ent.width / 2) ** 2 + (ent.height / 2) ** 2 + ent.depth ** 2)
-    return None
+    return pos, math.inf
 
 
 def frustum_planes(eye: np.ndarray, forward: np.ndarray, fov_y_deg: float, aspect: float,

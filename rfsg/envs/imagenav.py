@@ -367,9 +367,8 @@ class ImageNavEnv(MiniWorldEnv):
             spheres.append(bounding_sphere(ent))
         n = len(self.entities)
         self._entity_lists = np.arange(3, 3 + n, dtype=np.uint32)
-        self._always_drawn = np.array([s is None for s in spheres], bool)
-        self._sphere_centres = np.array([s[0] if s else np.zeros(3) for s in spheres]).reshape(n, 3)
-        self._sphere_radii = np.array([s[1] if s else 0.0 for s in spheres])
+        self._sphere_centres = np.array([c for c, _ in spheres]).reshape(n, 3)
+        self._sphere_radii = np.array([r for _, r in spheres], np.float64)
         gl.glNewList(1, gl.GL_COMPILE)
         gl.glCallList(2)
         self._call_lists(self._entity_lists)
@@ -408,7 +407,7 @@ class ImageNavEnv(MiniWorldEnv):
         drawn = self._entity_lists
         if cull and len(drawn):
             planes = frustum_planes(eye, forward, self.agent.cam_fov_y, fb.width / float(fb.height), _NEAR)
-            drawn = drawn[self._always_drawn | spheres_in_view(self._sphere_centres, self._sphere_radii, planes)]
+            drawn = drawn[spheres_in_view(self._sphere_centres, self._sphere_radii, planes)]
         self._call_lists(drawn)
         return fb.resolve()
 

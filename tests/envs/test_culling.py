@@ -95,3 +95,13 @@ def test_culled_renders_equal_full_renders(version):
     finally:
         env.close()
     assert culled_total > 60, "the walk should leave entities out of view"
+
+
+def test_an_entity_of_unknown_extent_is_never_culled():
+    class Other:
+        pos = np.array([-50.0, 0.0, 0.0])  # behind the camera
+
+    centre, radius = bounding_sphere(Other())
+    planes = frustum_planes(np.zeros(3), np.array([1.0, 0.0, 0.0]), 90.0, 1.0, 0.04)
+    assert radius == math.inf and spheres_in_view(centre[None], np.array([radius]), planes)[0]
+    assert not spheres_in_view(centre[None], np.array([1.0]), planes)[0]  # a known extent there is culled
