@@ -57,6 +57,18 @@ class EnvConfig:
     expert_stop_distance: float = 0.0
     """The expert of ``expert_action`` calls STOP closer than this to the goal (m); 0 = half the
     success distance (rfsg.envs.imagenav.ImageNavEnv.oracle_action's default)."""
+    expert_stop_heading: float = 0.0
+    """Degrees. Inside its stop distance the expert (``expert_action`` and the oracle agent) first
+    turns in place until its heading is within this of the goal view's, then STOPs, so that the frame
+    at STOP is close to the goal image (issue 22). 0 = STOP at any heading (the behaviour before).
+    Otherwise at least half of env.turn_angle, the error of the nearest reachable heading."""
+    stop_label_angle: float = 30.0
+    """Degrees. The ``stop_success`` bit of ``goal_relative`` (the supervision head's STOP label) is a
+    view match: within env.success_distance and with the heading within this of the goal view's.
+    180 = heading-free (the label before issue 22); NRNS's stop switch uses 60."""
+    near_start_fraction: float = 0.0
+    """Sampled episodes only: this share starts inside the success distance at a random heading, so
+    the expert turns before it STOPs and a STOP cannot be timed by counting FORWARDs (issue 22)."""
     det_min_pixels: int = 2
     """Objects covering fewer pixels of the observation than this are not detected."""
     det_box_jitter: float = 0.0
@@ -116,5 +128,13 @@ class EnvConfig:
                 f"need 0 < env.min_goal_distance <= env.max_goal_distance, got {self.min_goal_distance}, {self.max_goal_distance}")
         if self.max_steps < 1 or self.scene_repeat < 1 or self.max_detections < 1:
             raise ConfigError("env.max_steps, env.scene_repeat and env.max_detections must be >= 1")
+        if self.expert_stop_heading != 0 and self.expert_stop_heading < self.turn_angle / 2:
+            raise ConfigError(f"env.expert_stop_heading={self.expert_stop_heading} is below half the turn angle "
+                              f"({self.turn_angle / 2}): the expert could turn forever. Use 0 (STOP at any "
+                              f"heading) or at least {self.turn_angle / 2}")
+        if not 0.0 < self.stop_label_angle <= 180.0:
+            raise ConfigError(f"env.stop_label_angle must lie in (0, 180] degrees, got {self.stop_label_angle}")
+        if not 0.0 <= self.near_start_fraction <= 1.0:
+            raise ConfigError(f"env.near_start_fraction must lie in [0, 1], got {self.near_start_fraction}")
         if not 0.0 <= self.det_miss_rate <= 1.0:
             raise ConfigError(f"env.det_miss_rate must be in [0, 1], got {self.det_miss_rate}")

@@ -31,9 +31,10 @@ from rfsg.envs._gl import Framebuffer, import_miniworld, renderer_error
 from rfsg.envs.config import EnvConfig
 from rfsg.envs.culling import bounding_sphere, frustum_planes, spheres_in_view
 from rfsg.envs.detections import apply_noise, boxes_from_ids, pack
-from rfsg.envs.episodes import Episode, episode_set_path, load_episodes, sample_episode, scene_indices
+from rfsg.envs.episodes import Episode, episode_set_path, load_episodes, sample_episode, scene_indices, yaw_quaternion
 from rfsg.envs.geodesic import FreeSpace
 from rfsg.envs.supervision import goal_relative
+from rfsg.envs.visibility import sees
 from rfsg.envs.scenes import DOOR_HEIGHT, WALL_HEIGHT, Scene, classes_of, get_scene, scene_of
 
 import_miniworld()
@@ -148,6 +149,7 @@ class ImageNavEnv(MiniWorldEnv):
             "imagegoal_num_detections": count,
         })
         self._noise_rng = np.random.default_rng(0)
+        self._walls = None  # (scene, its wall segments) for goal_in_view
 
     # ------------------------------------------------------------------ scenes
     def _load_scene(self, scene: Scene) -> None:
@@ -223,10 +225,21 @@ class ImageNavEnv(MiniWorldEnv):
                                  goal_ok=self.goal_informative if cfg.version == "v1" else None)
             if got is not None:
                 self._cursor += 1
+                if cfg.near_start_fraction > 0 and self.np_random.random() < cfg.near_start_fraction:
+                    return self._near_start(*got)
                 return got
             self._scene_left = 0
         raise RuntimeError(f"could not sample an episode with geodesic distance {cfg.min_goal_distance}-"
                            f"{cfg.max_goal_distance} m in 100 scenes of split {cfg.split}")
+
+    def _near_start(self, ep: Episode, field_) -> tuple[Episode, object]:
+        """``ep`` restarted inside the success distance at a random heading (``env.near_start_fraction``)."""
+        cells = field_.cells_within(0.0, self.cfg.success_distance * 0.999)
+        sx, sz = cells[int(self.np_random.integers(len(cells)))]
+        info = dict(ep.info, geodesic_distance=round(field_.lookup(sx, sz), 4), near_start=True)
+        return dataclasses.replace(ep, start_position=[round(float(sx), 4), 0.0, round(float(sz), 4)],
+                                   start_rotation=yaw_quaternion(float(self.np_random.uniform(-math.pi, math.pi))),
+                                   info=info), field_
 
     # --------------------------------------------------------------- gym API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -311,7 +324,7 @@ class ImageNavEnv(MiniWorldEnv):
             info["expert_action"] = self.oracle_action(self.cfg.expert_stop_distance or None)
             info["goal_relative"] = goal_relative((self.agent.pos[0], self.agent.pos[2]), self.agent.dir,
                                                   self.episode.goal_xz, self._goal_dir, self._distance,
-                                                  self.cfg.success_distance)
+                                                  self.cfg.success_distance, math.radians(self.cfg.stop_label_angle))
         return info
 
     def episode_metrics(self, success: bool) -> dict:
@@ -478,6 +491,23 @@ class ImageNavEnv(MiniWorldEnv):
         """Current geodesic distance to the goal (m)."""
         return self._distance
 
+    def goal_in_view(self) -> bool:
+        """The goal position is inside the field of view with a clear line of sight past the walls
+        (rfsg.envs.visibility; objects do not occlude)."""
+        if self._walls is None or self._walls[0] is not self._scene:
+            self._walls = (self._scene, self._scene.wall_segments())
+        return bool(sees(self._walls[1], (self.agent.pos[0], self.agent.pos[2]), self.agent.dir,
+                         np.array([self.episode.goal_xz]), self.cfg.hfov)[0])
+
+    def place_agent(self, x: float, z: float, direction: float) -> dict:
+        """Move the agent to a pose of the current episode (a probe, not a step: no step is counted
+        and no path walked) and return the observation there."""
+        self.agent.pos = np.array([x, 0.0, z])
+        self.agent.dir = direction
+        distance = self._field.lookup(x, z)
+        self._distance = distance if math.isfinite(distance) else self._distance
+        return self._observe()
+
     def intersect(self, ent, pos, radius):
         """MiniWorld's collision test; for the agent, ``_collides`` (tested equal to MiniWorld's loop over
         every entity, which a furnished v1 apartment makes a per-step cost)."""
@@ -508,12 +538,13 @@ class ImageNavEnv(MiniWorldEnv):
         geodesic distance most without a collision, turns towards it the short way, and stops once
         within ``stop_distance`` (default half the success distance) or when no step gets closer
         inside the success radius. Cells it has already stood on cost 0.5 m per visit, which breaks
-        the loops a one-step greedy falls into at gaps narrower than its 30-degree headings can thread."""
+        the loops a one-step greedy falls into at gaps narrower than its 30-degree headings can thread.
+        With ``env.expert_stop_heading`` it turns to the goal view's heading before it STOPs."""
         cfg = self.cfg
         stop_distance = cfg.success_distance / 2 if stop_distance is None else stop_distance
         pos, here = self.agent.pos, self._distance
         if here < stop_distance:
-            return task.STOP
+            return self._align_or_stop()
         n = int(round(360 / cfg.turn_angle))
         ks = sorted(range(-(n // 2) + 1, n // 2 + 1), key=abs)  # 0, 1, -1, 2, ... prefers fewer turns on ties
         headings = self.agent.dir + math.radians(cfg.turn_angle) * np.array(ks, np.float64)
@@ -529,7 +560,16 @@ class ImageNavEnv(MiniWorldEnv):
             if d < best_d - 1e-6:
                 best_k, best_d = k, d
         if best_d >= here and here < cfg.success_distance:
-            return task.STOP
+            return self._align_or_stop()
         if best_k == 0:
             return task.MOVE_FORWARD
         return task.TURN_LEFT if best_k > 0 else task.TURN_RIGHT
+
+    def _align_or_stop(self) -> int:
+        """STOP, or with ``env.expert_stop_heading`` the short turn towards the goal view's heading
+        while the heading error exceeds it."""
+        tolerance = math.radians(self.cfg.expert_stop_heading)
+        if tolerance <= 0 or self._angle() <= tolerance + 1e-6:
+            return task.STOP
+        delta = (self._goal_dir - self.agent.dir + math.pi) % (2 * math.pi) - math.pi
+        return task.TURN_LEFT if delta > 0 else task.TURN_RIGHT

@@ -7,7 +7,10 @@ observation they describe. ``goal_relative`` is, for the returned observation::
     [geodesic distance (m), goal forward (m), goal left (m), cos(dyaw), sin(dyaw), STOP would succeed]
 
 with the goal position in the agent's frame (forward along the camera axis, left to its left) and
-``dyaw`` the goal view's heading minus the agent's, wrapped to (-pi, pi].
+``dyaw`` the goal view's heading minus the agent's, wrapped to (-pi, pi]. "STOP would succeed" is a
+view match (``env.stop_label_angle``): within the success distance *and* facing the goal view's way,
+because a label that ignores the heading marks frames facing away from the goal as the goal, which
+no camera can tell from the pixels.
 """
 
 from __future__ import annotations
@@ -21,13 +24,14 @@ GOAL_RELATIVE = ("distance", "forward", "left", "cos_dyaw", "sin_dyaw", "stop_su
 
 
 def goal_relative(agent_xz, agent_dir: float, goal_xz, goal_dir: float, distance: float,
-                  success_distance: float) -> np.ndarray:
+                  success_distance: float, max_heading_error: float = math.pi) -> np.ndarray:
     """The ``goal_relative`` vector (float32, len(GOAL_RELATIVE)); headings in MiniWorld's convention
-    (yaw 0 looks down +x, forward is ``(cos yaw, -sin yaw)`` in (x, z), turning left adds yaw)."""
+    (yaw 0 looks down +x, forward is ``(cos yaw, -sin yaw)`` in (x, z), turning left adds yaw).
+    ``max_heading_error`` (rad) is the view-match tolerance of the STOP bit (pi: any heading)."""
     dx, dz = goal_xz[0] - agent_xz[0], goal_xz[1] - agent_xz[1]
     c, s = math.cos(agent_dir), math.sin(agent_dir)
     forward = dx * c - dz * s
     left = -dx * s - dz * c
     dyaw = (goal_dir - agent_dir + math.pi) % (2 * math.pi) - math.pi
-    return np.array([distance, forward, left, math.cos(dyaw), math.sin(dyaw), float(distance < success_distance)],
+    return np.array([distance, forward, left, math.cos(dyaw), math.sin(dyaw), float(distance < success_distance and abs(dyaw) <= max_heading_error + 1e-9)],
                     np.float32)

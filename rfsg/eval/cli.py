@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-DEMO_CHECKPOINT = "rfsg/data/checkpoints/rfsg_il_64_v1.pt"
-"""The trained agent shipped in the repository (resolved inside the installed package)."""
+from rfsg.eval.demo import DEMO_CHECKPOINT
 
 
 def register(sub) -> None:
@@ -52,6 +51,29 @@ def register(sub) -> None:
                    help="benchmark (rfsg/ImageNav-v0 or -v1) and its shipped test episodes; default: the config's env.version")
     d.set_defaults(func=_demo)
 
+    g = sub.add_parser(
+        "diagnose", help="why an agent fails: the funnel, wrong STOPs, what P(STOP) follows, goal-pose probes",
+        description="Play the agent greedily on fixed episodes (one env) and print the funnel (goal in view, "
+                    "within the success distance, stopped there), where the wrong STOPs are, the R² of P(STOP) "
+                    "on the FORWARD count against the distance, P(STOP) on the goal pose after k FORWARDs and "
+                    "k turns, agreement with the expert on the agent's own states and the stuck episodes "
+                    "(rfsg.eval.diagnose).",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    g.add_argument("--checkpoint", help="policy checkpoint (its config sets the env)")
+    g.add_argument("--config", help="YAML config for the env with --agent oracle")
+    g.add_argument("--agent", choices=["policy", "oracle"], default=None,
+                   help="policy (needs --checkpoint) or oracle (the env's expert, with env.expert_* settings)")
+    g.add_argument("--split", choices=["val", "test", "test_unseen"], default="val")
+    g.add_argument("--difficulty", choices=["easy", "medium", "hard", "all"], default="all")
+    g.add_argument("--episodes", type=int, default=None, help="first N episodes of each difficulty (default all)")
+    g.add_argument("--episodes-file", default=None, metavar="PATH", help="an rfsg episode file instead of the split")
+    g.add_argument("--probe-episodes", type=int, default=50, help="goal-pose probes on the first N episodes")
+    g.add_argument("--seed", type=int, default=None)
+    g.add_argument("--device", default=None)
+    g.add_argument("--json", help="write the figures (and per-episode traces) to this JSON file")
+    g.add_argument("overrides", nargs="*", help="config overrides, e.g. model.stop_threshold=0.7")
+    g.set_defaults(func=_diagnose)
+
 
 def register_bench(bench_sub) -> None:
     """No benchmarks here: evaluation speed is env speed plus model speed (rfsg bench env / model)."""
@@ -70,3 +92,26 @@ def _demo(args) -> int:
     from rfsg.eval.demo import run_demo
 
     return run_demo(args)
+
+
+def _diagnose(args) -> int:
+    import json
+    from pathlib import Path
+
+    from rfsg.eval.diagnose import ExpertAgent, PolicyAgent, diagnose, format_report
+    from rfsg.eval.evaluate import resolve_config, run_config, select_episodes
+
+    cfg, policy = resolve_config(args)
+    episodes = select_episodes(cfg)
+    agent = PolicyAgent(policy, cfg.device) if policy is not None else ExpertAgent()
+    figures, traces = diagnose(agent, run_config(cfg).env, episodes, probe_episodes=args.probe_episodes,
+                               seed=cfg.seed, detector_cfg=cfg.detector)
+    name = args.checkpoint or "expert"
+    print(format_report(figures, f"rfsg diagnose: {name} | {cfg.eval.split} {cfg.eval.difficulty} | {len(episodes)} episodes"))
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        payload = {"checkpoint": args.checkpoint, "split": cfg.eval.split, "difficulty": cfg.eval.difficulty,
+                   "figures": figures, "episodes": [t.__dict__ for t in traces]}
+        Path(args.json).write_text(json.dumps(payload, indent=1, default=float))
+        print(f"wrote {args.json}")
+    return 0

@@ -13,7 +13,9 @@ import time
 from pathlib import Path
 
 import rfsg
-from rfsg.eval.cli import DEMO_CHECKPOINT
+
+DEMO_CHECKPOINT = "rfsg/data/checkpoints/rfsg_il_64_v1.pt"
+"""The trained agent shipped in the repository (resolved inside the installed package)."""
 
 
 def shipped_checkpoint() -> Path:

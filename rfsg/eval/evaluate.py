@@ -53,8 +53,9 @@ def resolve_config(args):
         data["eval"] = config_to_dict(Config())["eval"]
         data["device"] = str(device)
         cfg = config_from_dict(_merge(data, extra))
-        # The gate only reads the supervision head the checkpoint has, so it can be switched here.
+        # The gate and the switch only read the supervision head the checkpoint has, so they can be switched here.
         policy.stop_gate = cfg.model.stop_gate
+        policy.stop_switch, policy.stop_threshold = cfg.model.stop_switch, cfg.model.stop_threshold
         if cfg.model.graph_zero:
             if policy.encoder.scene_graph is None:
                 raise ConfigError("'model.graph_zero' zeroes the scene graph's output, and this checkpoint "

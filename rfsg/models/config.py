@@ -93,6 +93,15 @@ class ModelConfig:
     """Gate STOP by the supervision head's STOP-success classifier (needs model.supervision): the STOP
     logit gets log sigmoid(success logit) added, in act, evaluation and training alike. An addition
     to the paper (docs/model.md)."""
+    stop_switch: bool = False
+    """STOP decided by a switch that reads only the fused (observation, goal) embedding, never the GRU:
+    the supervision head's STOP-success classifier (needs model.supervision). pi(STOP) = s and
+    pi(move) = (1 - s) * actor's softmax over the moves, with s = sigmoid(switch logit -
+    logit(stop_threshold)); the actor's own STOP logit is unused, so STOP cannot be timed by the
+    recurrent state (issue 22). An addition to the paper (docs/model.md)."""
+    stop_threshold: float = 0.5
+    """The switch's operating point: s = 0.5 where the classifier's probability equals this (tuned on val;
+    train at 0.5). Greedy STOP wins where s beats the best move's (1 - s) * pi(move)."""
     hidden_size: int = 128
     """GRU hidden size and visual fc output."""
     num_recurrent_layers: int = 2
@@ -114,6 +123,13 @@ class ModelConfig:
         if self.stop_gate and not self.supervision:
             raise ConfigError("'model.stop_gate' reads the supervision head's STOP-success classifier: "
                               "set model.supervision=true as well")
+        if self.stop_switch and not self.supervision:
+            raise ConfigError("'model.stop_switch' is the supervision head's STOP-success classifier: "
+                              "set model.supervision=true as well")
+        if self.stop_switch and self.stop_gate:
+            raise ConfigError("'model.stop_switch' and 'model.stop_gate' both decide STOP: choose one")
+        if not 0.0 < self.stop_threshold < 1.0:
+            raise ConfigError(f"'model.stop_threshold' is a probability in (0, 1), got {self.stop_threshold}")
         if not 0.0 <= self.graph_dropout < 1.0:
             raise ConfigError(f"'model.graph_dropout' must lie in [0, 1), got {self.graph_dropout}")
         if self.class_log_offset <= 0:

@@ -14,6 +14,8 @@ The normaliser updates its statistics in train mode only: act in eval mode for r
 
 from __future__ import annotations
 
+import math
+
 import torch
 import torch.nn.functional as F
 from torch import nn
@@ -41,6 +43,8 @@ class RFSGPolicy(nn.Module):
         self.critic = nn.Linear(cfg.hidden_size, 1)
         self.supervision = GoalRelativeHead(cfg.hidden_size) if cfg.supervision else None
         self.stop_gate = cfg.stop_gate
+        self.stop_switch = cfg.stop_switch
+        self.stop_threshold = cfg.stop_threshold
         for head, gain in ((self.actor, 0.01), (self.critic, 1.0)):
             nn.init.orthogonal_(head.weight, gain=gain)
             nn.init.zeros_(head.bias)
@@ -65,8 +69,11 @@ class RFSGPolicy(nn.Module):
     def action_logits(self, out: torch.Tensor, visual: torch.Tensor) -> torch.Tensor:
         """The actor's logits; with ``model.stop_gate`` the STOP logit is added ``log sigmoid`` of the
         supervision head's STOP-success logit on the visual embedding: pi(STOP) is the actor's times the
-        success classifier's belief, renormalised (a product of experts)."""
+        success classifier's belief, renormalised (a product of experts); with ``model.stop_switch`` the
+        log-probabilities of :func:`stop_switch_log_probs`."""
         logits = self.actor(out)
+        if self.stop_switch:
+            return stop_switch_log_probs(logits, self.supervision(visual)[..., STOP_SUCCESS], self.stop_threshold)
         if not self.stop_gate:
             return logits
         gate = F.logsigmoid(self.supervision(visual)[..., STOP_SUCCESS])
@@ -108,6 +115,14 @@ class RFSGPolicy(nn.Module):
         dist = Categorical(logits=r["logits"])
         a = actions.view(*actions.shape[:2])
         return r["value"], dist.log_prob(a).unsqueeze(-1), dist.entropy().unsqueeze(-1), r["aux_losses"]
+
+
+def stop_switch_log_probs(logits: torch.Tensor, switch_logit: torch.Tensor, threshold: float) -> torch.Tensor:
+    """``model.stop_switch``: log [s, (1 - s) softmax(moves)] with s = sigmoid(switch - logit(threshold)),
+    a normalised distribution whose STOP depends on ``switch_logit`` only (the actor's STOP logit is dropped)."""
+    s = switch_logit.float() - math.log(threshold / (1.0 - threshold))
+    moves = F.log_softmax(logits[..., 1:].float(), dim=-1) + F.logsigmoid(-s).unsqueeze(-1)
+    return torch.cat([F.logsigmoid(s).unsqueeze(-1), moves], dim=-1).to(logits.dtype)
 
 
 def episode_goals(imagegoal: torch.Tensor, masks: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor] | None:

@@ -88,13 +88,15 @@ class ViewPairs:
         seg = self.action[self.dist_start[g]:self.dist_start[g + 1]]
         return seg[obs_rows - self.obs_start[self.goal_scene[g]]].astype(np.int64)
 
-    def labels(self, g: int, obs_rows: np.ndarray, success_distance: float) -> np.ndarray:
-        """``goal_relative`` of observation rows ``obs_rows`` (of goal ``g``'s scene) -> (K, 6)."""
+    def labels(self, g: int, obs_rows: np.ndarray, success_distance: float,
+               max_heading_error: float = math.pi) -> np.ndarray:
+        """``goal_relative`` of observation rows ``obs_rows`` (of goal ``g``'s scene) -> (K, 6), the STOP
+        bit a view match within ``max_heading_error`` (rad)."""
         s = self.goal_scene[g]
         gx, gz, gdir = self.goal_pose[g]
         d = self.distances(g)[obs_rows - self.obs_start[s]]
         return np.stack([goal_relative(self.obs_pose[o, :2], self.obs_pose[o, 2], (gx, gz), gdir, float(dd),
-                                       success_distance) for o, dd in zip(obs_rows, d)])
+                                       success_distance, max_heading_error) for o, dd in zip(obs_rows, d)])
 
 
 RENDER_CHUNK = 25
@@ -187,9 +189,10 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
 
 
 def sample_batch(pairs: ViewPairs, rng: np.random.Generator, batch_goals: int, obs_per_goal: int,
-                 stop_fraction: float, success_distance: float, max_distance: float):
+                 stop_fraction: float, success_distance: float, max_distance: float,
+                 max_heading_error: float = math.pi):
     """-> (goal ids (M,), observation rows (M * K,), goal_relative labels (M * K, 6), expert actions
-    (M * K,)); goal i owns rows i*K:(i+1)*K."""
+    (M * K,)); goal i owns rows i*K:(i+1)*K. ``max_heading_error`` (rad): the STOP label's view match."""
     goal_ids = rng.integers(len(pairs.goals), size=batch_goals)
     rows, labels, actions = [], [], []
     for g in goal_ids:
@@ -202,7 +205,7 @@ def sample_batch(pairs: ViewPairs, rng: np.random.Generator, batch_goals: int, o
             pick[stop] = near[rng.integers(len(near), size=int(stop.sum()))]
         r = pick + pairs.obs_start[pairs.goal_scene[g]]
         rows.append(r)
-        labels.append(pairs.labels(g, r, success_distance))
+        labels.append(pairs.labels(g, r, success_distance, max_heading_error))
         actions.append(pairs.actions(g, r))
     return goal_ids, np.concatenate(rows), np.concatenate(labels), np.concatenate(actions)
 
@@ -300,9 +303,9 @@ def pretrain(cfg, resume: bool = False) -> Path:
     data_dir.mkdir(parents=True, exist_ok=True)
     train_pairs = _view_pairs(cfg, "train", pc.scenes, cfg.seed, data_dir)
     val_pairs = _view_pairs(cfg, "val", pc.val_scenes, cfg.seed + 1, data_dir)
-    sd = cfg.env.success_distance
+    sd, view = cfg.env.success_distance, math.radians(cfg.env.stop_label_angle)
     val_rng = np.random.default_rng(cfg.seed + 2)
-    val_batches = [sample_batch(val_pairs, val_rng, pc.batch_goals, pc.obs_per_goal, pc.stop_fraction, sd, pc.max_distance)
+    val_batches = [sample_batch(val_pairs, val_rng, pc.batch_goals, pc.obs_per_goal, pc.stop_fraction, sd, pc.max_distance, view)
                    for _ in range(pc.eval_batches)]
 
     policy = build_policy(cfg, device=device).train()
@@ -327,7 +330,7 @@ def pretrain(cfg, resume: bool = False) -> Path:
         step = int(counters["update"])
         # The batch depends on (seed, step) only, so a resumed run draws the same batches.
         goal_ids, rows, labels, actions = sample_batch(train_pairs, np.random.default_rng([cfg.seed, step]), pc.batch_goals,
-                                              pc.obs_per_goal, pc.stop_fraction, sd, pc.max_distance)
+                                              pc.obs_per_goal, pc.stop_fraction, sd, pc.max_distance, view)
         for group in optimizer.param_groups:  # linear warm-up, then cosine decay to 10%
             warm = min(1.0, (step + 1) / max(pc.warmup_steps, 1))
             group["lr"] = pc.lr * warm * (0.55 + 0.45 * math.cos(math.pi * step / pc.steps))

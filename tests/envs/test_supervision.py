@@ -40,7 +40,8 @@ def test_env_infos_carry_the_expert_and_the_goal():
             assert info["expert_action"] == env.oracle_action()
             g = info["goal_relative"]
             assert g[0] == pytest.approx(env.geodesic_distance())
-            assert g[5] == float(env.geodesic_distance() < env.cfg.success_distance)
+            facing = abs(math.atan2(g[4], g[3])) <= math.radians(env.cfg.stop_label_angle) + 1e-6
+            assert g[5] == float(env.geodesic_distance() < env.cfg.success_distance and facing)
             # Euclidean distance to the goal never exceeds the geodesic one (up to a grid cell).
             assert math.hypot(g[1], g[2]) <= g[0] + 0.15
             _, _, term, trunc, info = env.step(info["expert_action"])

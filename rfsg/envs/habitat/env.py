@@ -13,6 +13,7 @@ Needs habitat-sim (conda, GPU/EGL) and habitat-lab; see docs/habitat.md.
 from __future__ import annotations
 
 import itertools
+import math
 
 import gymnasium as gym
 import numpy as np
@@ -250,7 +251,8 @@ class HabitatImageNavEnv(gym.Env):
             info["expert_action"] = self.oracle_action()
             info["goal_relative"] = goal_relative(
                 (self._position[0], self._position[2]), quaternion_heading(_xyzw(self._agent_state().rotation)),
-                (goal[0], goal[2]), quaternion_heading(self._goal_rotation), distance, float(self.cfg.success_distance))
+                (goal[0], goal[2]), quaternion_heading(self._goal_rotation), distance, float(self.cfg.success_distance),
+                math.radians(self.cfg.stop_label_angle))
         return info
 
     def oracle_action(self) -> int:

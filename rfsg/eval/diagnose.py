@@ -1,0 +1,343 @@
+"""``rfsg diagnose``: why an ImageNav agent fails, in figures.
+
+It plays the agent greedily on fixed episodes, one env, and records at every step P(STOP), the
+action, the expert's action for the same state (``env.supervision``), the geodesic distance, whether
+the goal position is in view (rfsg.envs.visibility) and whether a move was blocked. From these:
+
+- **funnel**: episodes in which the goal was ever in view, ever within the success distance, and
+  that stopped there (SR);
+- **wrong STOPs**: how many, how far from the goal, with the goal in view or not, heading error;
+- **what P(STOP) follows**: R² of P(STOP) on the number of FORWARDs so far in the episode and on
+  the number of FORWARDs in a row, against its R² on the distance to the goal. An agent that sees the goal depends on the distance; one that
+  counts presses on the FORWARD count (issue 22);
+- **goal-pose probes** on the first ``probe_episodes``: P(STOP) on the goal pose, where the frame is
+  the goal image, after k FORWARDs onto it and after k in-place turns onto it (fresh state), and
+  after 30 of the agent's own steps, on the goal view and on the start view;
+- **agreement with the expert** on the agent's own states, by whether the goal is in view, and how
+  often the agent goes FORWARD where the expert turns;
+- **stuck** episodes: a run of ``STUCK_RUN`` blocked moves.
+
+An agent is anything with ``reset()``, ``probs(obs, env) -> (A,)`` action probabilities for the
+current observation (it may keep a recurrent state) and ``taken(action)``; :class:`PolicyAgent`
+wraps a trained policy and :class:`ExpertAgent` the env's expert.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import gymnasium as gym
+import numpy as np
+
+from rfsg.envs.task import MOVE_FORWARD, STOP, TURN_LEFT, TURN_RIGHT, heading_error
+
+STUCK_RUN = 20
+"""Consecutive blocked moves that make an episode "stuck"."""
+PROBE_STEPS = (1, 4, 12)
+OWN_STEPS = 30
+
+
+class PolicyAgent:
+    """A policy at batch 1 through its fast path, greedy, with its recurrent state."""
+
+    def __init__(self, policy, device="cpu"):
+        from rfsg.models.fast import FastPolicy
+
+        self.policy = FastPolicy(policy.eval())
+        self.device = device
+
+    def reset(self) -> None:
+        import torch
+
+        self.state = self.policy.initial_state(1, self.device)
+        self.prev = torch.zeros(1, 1, dtype=torch.long, device=self.device)
+        self.masks = torch.zeros(1, 1, device=self.device)
+
+    def probs(self, obs: dict, env) -> np.ndarray:
+        import torch
+
+        batch = {k: torch.as_tensor(np.asarray(v))[None].to(self.device) for k, v in obs.items()}
+        with torch.inference_mode():
+            logits, _, self.state = self.policy.forward_step(batch, self.state, self.prev, self.masks)
+        self.masks = torch.ones_like(self.masks)
+        return torch.softmax(logits.float(), -1)[0].cpu().numpy()
+
+    def taken(self, action: int) -> None:
+        self.prev = self.prev.new_full((1, 1), int(action))
+
+
+class ExpertAgent:
+    """The env's shortest-path expert (``oracle_action``, with the env's expert settings) as one-hot probabilities."""
+
+    def reset(self) -> None:
+        pass
+
+    def probs(self, obs: dict, env) -> np.ndarray:
+        p = np.zeros(env.cfg.num_actions)
+        p[env.oracle_action(env.cfg.expert_stop_distance or None)] = 1.0
+        return p
+
+    def taken(self, action: int) -> None:
+        pass
+
+
+@dataclass
+class EpisodeTrace:
+    episode_id: str
+    p_stop: list[float] = field(default_factory=list)
+    actions: list[int] = field(default_factory=list)
+    expert: list[int] = field(default_factory=list)
+    distance: list[float] = field(default_factory=list)
+    in_view: list[bool] = field(default_factory=list)
+    forwards: list[int] = field(default_factory=list)
+    """FORWARDs taken before this step, in this episode."""
+    forward_run: list[int] = field(default_factory=list)
+    """FORWARDs in a row just before this step."""
+    blocked: list[bool] = field(default_factory=list)
+    success: bool = False
+    spl: float = 0.0
+    stopped: bool = False
+    final_distance: float = math.nan
+    final_heading_error: float = math.nan
+    final_in_view: bool = False
+
+
+def trace_episode(agent, env, episode) -> EpisodeTrace:
+    """Play ``agent`` greedily on ``episode`` and record every step (see the module doc)."""
+    sim = env.unwrapped
+    obs, info = env.reset(options={"episode": episode})
+    agent.reset()
+    t = EpisodeTrace(episode.episode_id)
+    forwards = run = 0
+    while True:
+        p = agent.probs(obs, sim)
+        action = int(np.argmax(p))
+        t.p_stop.append(float(p[STOP]))
+        t.actions.append(action)
+        t.expert.append(int(info["expert_action"]))
+        t.distance.append(sim.geodesic_distance())
+        t.in_view.append(sim.goal_in_view())
+        t.forwards.append(forwards)
+        t.forward_run.append(run)
+        if action == STOP:
+            t.final_heading_error = math.degrees(heading_error(sim.agent.dir, sim.episode.goal_dir))
+            t.final_in_view = t.in_view[-1]
+        collisions = sim._collisions
+        obs, _, terminated, truncated, info = env.step(action)
+        agent.taken(action)
+        t.blocked.append(sim._collisions > collisions)
+        forwards += action == MOVE_FORWARD
+        run = run + 1 if action == MOVE_FORWARD else 0
+        if terminated or truncated:
+            t.success, t.spl, t.stopped = bool(info["success"]), float(info["spl"]), bool(terminated)
+            t.final_distance = sim.geodesic_distance()
+            return t
+
+
+def _place(env, pose) -> dict:
+    """``place_agent`` on the simulator, the observation through the env's detector wrapper if any."""
+    obs = env.unwrapped.place_agent(*pose)
+    return env.observation(obs) if isinstance(env, gym.ObservationWrapper) else obs
+
+
+def _probe_stop(agent, env, pose, actions) -> float | None:
+    """P(STOP) at the goal pose after taking ``actions`` from ``pose`` with a fresh state, or None if
+    a move was blocked (the agent would not stand on the goal pose)."""
+    sim = env.unwrapped
+    obs = _place(env, pose)
+    agent.reset()
+    for a in actions:
+        agent.probs(obs, sim)
+        collisions = sim._collisions
+        obs, _, terminated, truncated, _ = env.step(a)
+        agent.taken(a)
+        if sim._collisions > collisions or terminated or truncated:
+            return None
+    return float(agent.probs(obs, sim)[STOP])
+
+
+def _own_steps_then(agent, env, episode, pose) -> float:
+    """P(STOP) at ``pose`` after ``OWN_STEPS`` of the agent's own greedy steps from the episode start
+    (a STOP replaced by its most likely move, so that the episode goes on)."""
+    obs, _ = env.reset(options={"episode": episode})
+    agent.reset()
+    for _ in range(OWN_STEPS):
+        p = agent.probs(obs, env.unwrapped).copy()
+        p[STOP] = -1.0
+        action = int(np.argmax(p))
+        obs, _, terminated, truncated, _ = env.step(action)
+        agent.taken(action)
+        if terminated or truncated:
+            break
+    return float(agent.probs(_place(env, pose), env.unwrapped)[STOP])
+
+
+def probe_episode(agent, env, episode) -> dict:
+    """The goal-pose probes of the module doc for one episode; entries are None where a move was blocked."""
+    cfg = env.unwrapped.cfg
+    gx, gz = episode.goal_xz
+    gd = episode.goal_dir
+    step, turn = cfg.forward_step, math.radians(cfg.turn_angle)
+    out: dict = {"forward": {}, "turn": {}}
+    for k in PROBE_STEPS:
+        back = (gx - k * step * math.cos(gd), gz + k * step * math.sin(gd), gd)
+        env.reset(options={"episode": episode})
+        out["forward"][k] = _probe_stop(agent, env, back, [MOVE_FORWARD] * k)
+        env.reset(options={"episode": episode})
+        out["turn"][k] = _probe_stop(agent, env, (gx, gz, gd + k * turn), [TURN_RIGHT] * k)
+    out["own_then_goal"] = _own_steps_then(agent, env, episode, (gx, gz, gd))
+    sx, sz = episode.start_xz
+    out["own_then_start"] = _own_steps_then(agent, env, episode, (sx, sz, episode.start_dir))
+    return out
+
+
+def r_squared(x, y) -> float:
+    """R² of the least-squares line of ``y`` on ``x`` (the squared Pearson correlation); nan if either is constant."""
+    x, y = np.asarray(x, np.float64), np.asarray(y, np.float64)
+    if len(x) < 2 or x.std() == 0 or y.std() == 0:
+        return math.nan
+    return float(np.corrcoef(x, y)[0, 1] ** 2)
+
+
+def _mean(values) -> float:
+    values = [v for v in values if v is not None]
+    return float(np.mean(values)) if values else math.nan
+
+
+def _share(mask, of=None) -> float:
+    mask = np.asarray(mask, bool)
+    of = np.ones_like(mask) if of is None else np.asarray(of, bool)
+    return float(mask[of].mean()) if of.any() else math.nan
+
+
+def _longest_run(flags) -> int:
+    best = run = 0
+    for f in flags:
+        run = run + 1 if f else 0
+        best = max(best, run)
+    return best
+
+
+def summarize(traces: list[EpisodeTrace], probes: list[dict], success_distance: float) -> dict:
+    """The figures of the module doc from the traces and probes."""
+    n = len(traces)
+    seen = [any(t.in_view) for t in traces]
+    near = [min(t.distance + [t.final_distance]) < success_distance for t in traces]
+    wrong = [t for t in traces if t.stopped and not t.success]
+    steps = {k: np.concatenate([getattr(t, k) for t in traces]) for k in
+             ("p_stop", "actions", "expert", "distance", "in_view", "forwards", "forward_run")}
+    stops = [(t.actions[i - 1] if i else -1) for t in traces for i, a in enumerate(t.actions) if a == STOP]
+    turns = np.isin(steps["expert"], (TURN_LEFT, TURN_RIGHT))
+    agree = steps["actions"] == steps["expert"]
+    in_view = steps["in_view"].astype(bool)
+    stuck = [t.episode_id for t in traces if _longest_run(t.blocked) >= STUCK_RUN]
+    figures = {
+        "episodes": n,
+        "sr": _mean([float(t.success) for t in traces]),
+        "spl": _mean([t.spl for t in traces]),
+        "mean_steps": _mean([len(t.actions) for t in traces]),
+        "funnel": {"goal_seen": int(sum(seen)), "within_success_distance": int(sum(near)),
+                   "stopped_there": int(sum(t.success for t in traces)),
+                   "never_seen_successes": int(sum(t.success for t, s in zip(traces, seen) if not s)),
+                   "never_seen": int(n - sum(seen))},
+        "wrong_stops": {"count": len(wrong),
+                        "median_distance": float(np.median([t.final_distance for t in wrong])) if wrong else math.nan,
+                        "goal_in_view": int(sum(t.final_in_view for t in wrong)),
+                        "median_heading_error_deg": float(np.median([t.final_heading_error for t in wrong]))
+                        if wrong else math.nan},
+        "stops": {"count": len(stops), "after_forward": int(sum(a == MOVE_FORWARD for a in stops))},
+        "p_stop_r2": {"forward_count": r_squared(steps["forwards"], steps["p_stop"]),
+                      "forward_run": r_squared(steps["forward_run"], steps["p_stop"]),
+                      "distance": r_squared(steps["distance"], steps["p_stop"])},
+        "agreement": {"all": _share(agree), "goal_in_view": _share(agree, in_view),
+                      "goal_not_in_view": _share(agree, ~in_view),
+                      "forward_where_expert_turns": _share(steps["actions"] == MOVE_FORWARD, turns)},
+        "stuck": {"count": len(stuck), "episodes": stuck},
+    }
+    if probes:
+        figures["goal_pose"] = {
+            "episodes": len(probes),
+            "after_forwards": {str(k): _mean([p["forward"][k] for p in probes]) for k in PROBE_STEPS},
+            "after_turns": {str(k): _mean([p["turn"][k] for p in probes]) for k in PROBE_STEPS},
+            "own_steps": OWN_STEPS,
+            "after_own_steps_goal_view": _mean([p["own_then_goal"] for p in probes]),
+            "after_own_steps_start_view": _mean([p["own_then_start"] for p in probes]),
+        }
+    figures["verdict"] = verdict(figures)
+    return figures
+
+
+def verdict(f: dict) -> str:
+    """One line: the first failure that explains the SR, in the order of the funnel."""
+    r2 = f["p_stop_r2"]
+    r2f = max((v for v in (r2["forward_count"], r2["forward_run"]) if not math.isnan(v)), default=math.nan)
+    r2d = r2["distance"]
+    fun, n = f["funnel"], f["episodes"]
+    parts = [f"SR {f['sr']:.2f}"]
+    if not math.isnan(r2f) and r2f > 0.3 and (math.isnan(r2d) or r2f > r2d):
+        parts.append(f"STOP is counted, not seen (R² {r2f:.2f} on FORWARD presses vs {r2d:.2f} on the distance)")
+    gp = f.get("goal_pose")
+    if gp and not math.isnan(gp["after_forwards"]["1"]) and gp["after_forwards"]["1"] < 0.5:
+        parts.append(f"does not stop on the goal view (P(STOP) {gp['after_forwards']['1']:.3f} after one FORWARD)")
+    if n and f["wrong_stops"]["count"] > 0.3 * n:
+        parts.append(f"stops wrongly in {f['wrong_stops']['count']}/{n} episodes "
+                     f"(median {f['wrong_stops']['median_distance']:.1f} m)")
+    if n and fun["never_seen"] > 0.2 * n and fun["never_seen_successes"] == 0:
+        parts.append(f"does not search ({fun['never_seen']}/{n} never see the goal, none succeed)")
+    if f["stuck"]["count"]:
+        parts.append(f"stuck in {f['stuck']['count']}")
+    if len(parts) == 1:
+        parts.append("STOP is seen" + ("" if math.isnan(r2f) else f" (R² {r2f:.2f} FORWARD count vs {r2d:.2f} distance)"))
+    return "; ".join(parts)
+
+
+def diagnose(agent, env_cfg, episodes, *, probe_episodes: int = 50, seed: int = 0, detector_cfg=None,
+             progress=None) -> tuple[dict, list[EpisodeTrace]]:
+    """Trace ``agent`` on ``episodes`` and probe the first ``probe_episodes``; -> (figures, traces)."""
+    from rfsg.envs.vector import _make_env
+
+    env = _make_env(dataclasses.replace(env_cfg, supervision=True), list(episodes), seed, detector_cfg)
+    base = env.unwrapped
+    try:
+        env.reset(seed=seed)
+        traces, probes = [], []
+        for i, ep in enumerate(episodes):
+            traces.append(trace_episode(agent, env, ep))
+            if i < probe_episodes:
+                probes.append(probe_episode(agent, env, ep))
+            if progress:
+                progress(traces[-1])
+    finally:
+        env.close()
+    return summarize(traces, probes, base.cfg.success_distance), traces
+
+
+def format_report(f: dict, title: str) -> str:
+    """The figures as the text ``rfsg diagnose`` prints."""
+    fun, ws, r2, ag, st = f["funnel"], f["wrong_stops"], f["p_stop_r2"], f["agreement"], f["stops"]
+    n = f["episodes"]
+    lines = [title, f"  SR {f['sr']:.3f}  SPL {f['spl']:.3f}  mean steps {f['mean_steps']:.0f}  ({n} episodes)",
+             f"  funnel: goal in view {fun['goal_seen']}/{n} -> within the success distance "
+             f"{fun['within_success_distance']} -> stopped there {fun['stopped_there']}; "
+             f"never in view {fun['never_seen']} (successes {fun['never_seen_successes']})",
+             f"  wrong STOPs {ws['count']}: median {ws['median_distance']:.2f} m from the goal, goal in view at "
+             f"{ws['goal_in_view']}, median heading error {ws['median_heading_error_deg']:.0f} deg",
+             f"  STOPs right after a FORWARD: {st['after_forward']}/{st['count']}",
+             f"  R² of P(STOP): on the FORWARD count {r2['forward_count']:.3f}, on the FORWARDs in a row "
+             f"{r2['forward_run']:.3f}, on the distance {r2['distance']:.3f}",
+             f"  agreement with the expert on its own states {ag['all']:.2f} (goal in view {ag['goal_in_view']:.2f}, "
+             f"not in view {ag['goal_not_in_view']:.2f}); FORWARD where the expert turns "
+             f"{ag['forward_where_expert_turns']:.2f}",
+             f"  stuck ({STUCK_RUN}+ blocked moves in a row): {f['stuck']['count']}"]
+    gp = f.get("goal_pose")
+    if gp:
+        fw = ", ".join(f"{k}: {v:.3f}" for k, v in gp["after_forwards"].items())
+        tu = ", ".join(f"{k}: {v:.3f}" for k, v in gp["after_turns"].items())
+        lines += [f"  P(STOP) on the goal pose ({gp['episodes']} episodes): after k FORWARDs {{{fw}}}, "
+                  f"after k turns {{{tu}}}",
+                  f"  P(STOP) after {gp['own_steps']} own steps: on the goal view "
+                  f"{gp['after_own_steps_goal_view']:.3f}, on the start view {gp['after_own_steps_start_view']:.3f}"]
+    lines.append(f"  verdict: {f['verdict']}")
+    return "\n".join(lines)

@@ -1,0 +1,104 @@
+"""rfsg diagnose: the figures by hand on made-up traces, and on real episodes for agents whose STOP
+is known: one that counts FORWARDs (R² near 1) and the aligned expert (near 0, STOP on the goal view)."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from rfsg.envs.task import MOVE_FORWARD, STOP, TURN_LEFT
+from rfsg.eval.diagnose import EpisodeTrace, ExpertAgent, diagnose, r_squared, summarize
+
+
+class CountingAgent:
+    """P(STOP) = 0.05 x (FORWARDs so far): greedy FORWARD until the 10th, then STOP. Blind to the images."""
+
+    def reset(self):
+        self.forwards = 0
+
+    def probs(self, obs, env):
+        s = min(1.0, 0.05 * self.forwards)
+        return np.array([s, 1.0 - s, 0.0, 0.0])
+
+    def taken(self, action):
+        self.forwards += action == MOVE_FORWARD
+
+
+def _episodes(n=6):
+    from rfsg.envs.episodes import episode_set_path, load_episodes
+
+    return load_episodes(episode_set_path("v1/val_easy"))[:n]
+
+
+def _env_cfg(**kw):
+    from rfsg.config import load_config
+
+    cfg = load_config(None, ["env.resolution=64", "env.num_actions=4", "env.detections=false", "env.split=val",
+                             *[f"env.{k}={v}" for k, v in kw.items()]])
+    return cfg.env
+
+
+def test_r_squared_by_hand():
+    x, y = [0, 1, 2, 3], [1.0, 3.0, 2.0, 5.0]
+    slope, icpt = np.polyfit(x, y, 1)
+    resid = np.array(y) - (slope * np.array(x) + icpt)
+    want = 1 - (resid ** 2).sum() / ((np.array(y) - np.mean(y)) ** 2).sum()
+    assert r_squared(x, y) == pytest.approx(want)
+    assert math.isnan(r_squared([1, 1, 1], [0.0, 1.0, 2.0]))
+
+
+def test_summary_of_hand_made_traces():
+    a = EpisodeTrace("a", p_stop=[0.1, 0.2, 0.9], actions=[MOVE_FORWARD, MOVE_FORWARD, STOP], expert=[1, 2, 0],
+                     distance=[3.0, 2.0, 0.5], in_view=[False, True, True], forwards=[0, 1, 2],
+                     blocked=[False, False, False], success=True, spl=0.8, stopped=True, final_distance=0.5)
+    b = EpisodeTrace("b", p_stop=[0.0, 0.6], actions=[TURN_LEFT, STOP], expert=[1, 1], distance=[4.0, 4.0],
+                     in_view=[False, False], forwards=[0, 0], blocked=[False, False], success=False, spl=0.0,
+                     stopped=True, final_distance=4.0, final_heading_error=90.0, final_in_view=False)
+    f = summarize([a, b], [], 1.0)
+    assert f["sr"] == 0.5 and f["spl"] == pytest.approx(0.4)
+    assert f["funnel"] == {"goal_seen": 1, "within_success_distance": 1, "stopped_there": 1,
+                           "never_seen_successes": 0, "never_seen": 1}
+    assert f["wrong_stops"]["count"] == 1 and f["wrong_stops"]["median_distance"] == 4.0
+    assert f["stops"] == {"count": 2, "after_forward": 1}
+    # a: FORWARD = FORWARD, FORWARD != LEFT, STOP = STOP; b: LEFT != FORWARD, STOP != FORWARD
+    assert f["agreement"]["all"] == pytest.approx(2 / 5)
+    assert f["agreement"]["goal_in_view"] == pytest.approx(1 / 2)
+    assert f["agreement"]["forward_where_expert_turns"] == 1.0
+    ps = [0.1, 0.2, 0.9, 0.0, 0.6]
+    assert f["p_stop_r2"]["forward_count"] == pytest.approx(r_squared([0, 1, 2, 0, 0], ps))
+    assert f["p_stop_r2"]["distance"] == pytest.approx(r_squared([3, 2, 0.5, 4, 4], ps))
+
+
+def test_counting_agent_is_caught():
+    figures, traces = diagnose(CountingAgent(), _env_cfg(), _episodes(), probe_episodes=2)
+    assert all(t.actions[-1] == STOP and t.actions[-2] == MOVE_FORWARD for t in traces if t.stopped)
+    assert figures["p_stop_r2"]["forward_count"] > 0.99
+    assert figures["stops"]["after_forward"] == figures["stops"]["count"] > 0
+    gp = figures["goal_pose"]
+    assert gp["after_forwards"]["1"] == pytest.approx(0.05) and gp["after_forwards"]["12"] == pytest.approx(0.6)
+    assert gp["after_turns"]["12"] == 0.0  # turning does not count
+    assert "counted, not seen" in figures["verdict"]
+
+
+def test_aligned_expert_stops_on_what_it_sees():
+    figures, traces = diagnose(ExpertAgent(), _env_cfg(expert_stop_heading=15), _episodes(), probe_episodes=3)
+    assert figures["sr"] == 1.0 and figures["agreement"]["all"] == 1.0
+    assert figures["p_stop_r2"]["forward_count"] < 0.15 and figures["p_stop_r2"]["forward_run"] < 0.15
+    gp = figures["goal_pose"]
+    assert all(v == 1.0 for v in gp["after_forwards"].values() if not math.isnan(v))
+    assert gp["after_own_steps_start_view"] == 0.0
+    assert "counted" not in figures["verdict"]
+    assert all(t.final_heading_error <= 15.0 + 1e-6 for t in traces)  # it STOPs facing the goal view's way
+
+
+def test_cli_writes_the_figures(tmp_path, capsys):
+    from rfsg.cli import main
+
+    out = tmp_path / "d.json"
+    rc = main(["diagnose", "--agent", "oracle", "--config", "configs/il/film_64.yaml", "--difficulty", "easy",
+               "--episodes", "2", "--probe-episodes", "1", "--json", str(out), "env.expert_stop_heading=15"])
+    assert rc == 0
+    data = json.loads(out.read_text())
+    assert data["figures"]["episodes"] == 2 and len(data["episodes"]) == 2
+    assert "verdict:" in capsys.readouterr().out
