@@ -23,6 +23,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from rfsg.envs.passages import add_portals
 from rfsg.envs.scenes import Scene
 
 # (dz, dx) moves of half the neighbourhood (the graph is undirected) and the cells each must keep free.
@@ -67,8 +68,6 @@ class FreeSpace:
         self.portals: tuple = ()
         """The necks bridged by an extra edge (``passages.Neck``); empty without ``open_necks``."""
         if open_necks:
-            from rfsg.envs.passages import add_portals
-
             add_portals(self, agent_radius)
 
     def _block(self, free, x0, x1, z0, z1, reach, distance) -> None:

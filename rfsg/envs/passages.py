@@ -15,6 +15,9 @@ circles and capsules, out to the first free grid cell centre on each side (at mo
 Its length is the true distance between those two cells up to their offset from the segment's line;
 the grid distance between them must be finite and at most ``1 + max_excess`` times as long. This
 costs a few Dijkstra runs per scene (one per neck), no global visibility graph.
+
+``space`` arguments are a scene's ``geodesic.FreeSpace``; geodesic calls this module, not the other
+way round, so it is not imported here.
 """
 
 from __future__ import annotations
@@ -24,7 +27,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rfsg.envs.geodesic import FreeSpace
 from rfsg.envs.scenes import Scene
 
 NECK = 0.3
@@ -117,7 +119,7 @@ class Obstacles:
         return out
 
 
-def _end(space: FreeSpace, obs: Obstacles, mid: np.ndarray, n: np.ndarray) -> np.ndarray | None:
+def _end(space, obs: Obstacles, mid: np.ndarray, n: np.ndarray) -> np.ndarray | None:
     """The first free grid cell centre reached from ``mid`` along ``n`` by a free straight segment."""
     for t in np.arange(PROBE_MIN, PROBE_MAX + 1e-9, 0.05):
         i, j = space.cell_of(*(mid + t * n))
@@ -129,7 +131,7 @@ def _end(space: FreeSpace, obs: Obstacles, mid: np.ndarray, n: np.ndarray) -> np
     return None
 
 
-def _grid_distance(space: FreeSpace, a, b, limit: float) -> float:
+def _grid_distance(space, a, b, limit: float) -> float:
     """Grid geodesic distance between the free cell centres ``a`` and ``b`` (inf beyond ``limit``)."""
     from scipy.sparse.csgraph import dijkstra
 
@@ -137,7 +139,7 @@ def _grid_distance(space: FreeSpace, a, b, limit: float) -> float:
     return float(dijkstra(space._graph, directed=False, indices=src, limit=limit)[dst])
 
 
-def find_necks(scene: Scene, space: FreeSpace, agent_radius: float) -> list[Neck]:
+def find_necks(scene: Scene, space, agent_radius: float) -> list[Neck]:
     """Every passage between two obstacles narrower than ``NECK`` in configuration space, with the grid's
     distance through it against the continuous straight line."""
     obs = Obstacles(scene, agent_radius)
@@ -158,12 +160,12 @@ def find_necks(scene: Scene, space: FreeSpace, agent_radius: float) -> list[Neck
     return out
 
 
-def closed_necks(scene: Scene, space: FreeSpace, agent_radius: float) -> list[Neck]:
+def closed_necks(scene: Scene, space, agent_radius: float) -> list[Neck]:
     """The passages open in continuous space that the grid closes or lengthens by more than ``MAX_EXCESS``."""
     return [k for k in find_necks(scene, space, agent_radius) if k.closed_on_grid]
 
 
-def check_scene(scene: Scene, space: FreeSpace, agent_radius: float) -> None:
+def check_scene(scene: Scene, space, agent_radius: float) -> None:
     """Raise ``ValueError`` naming the first passage of ``scene`` that the grid closes (issue 15, §4)."""
     bad = closed_necks(scene, space, agent_radius)
     if bad:
@@ -173,7 +175,7 @@ def check_scene(scene: Scene, space: FreeSpace, agent_radius: float) -> None:
                          f"against {k.continuous:.2f} m straight; {len(bad)} such passage(s)")
 
 
-def add_portals(space: FreeSpace, agent_radius: float) -> list[Neck]:
+def add_portals(space, agent_radius: float) -> list[Neck]:
     """Make ``space`` keep every passage open in continuous space (the grid made conservative the other way).
 
     For each neck the grid closes (``closed_necks``), its two end cells are joined by one graph edge as

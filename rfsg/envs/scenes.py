@@ -19,6 +19,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from rfsg.errors import ConfigError
+
 SPLITS = ("train", "val", "test", "test_unseen")
 
 # Disjoint seed ranges: scene `index` of `split` uses seed SPLIT_SEED_BASE[split] + index.
@@ -207,15 +209,11 @@ class Scene:
 
 def check_split(split: str) -> None:
     if split not in SPLITS:
-        from rfsg.config import ConfigError
-
         raise ConfigError(f"unknown split '{split}'. Valid splits: {', '.join(SPLITS)}")
 
 
 def check_texture(name: str) -> None:
     if name not in TEXTURES:
-        from rfsg.config import ConfigError
-
         raise ConfigError(f"unknown texture '{name}'. Valid indoor textures: {', '.join(TEXTURES)}")
 
 
@@ -259,8 +257,6 @@ def scene_of(version: str, split: str, index: int) -> Scene:
 
         return make_scene_v1(split, index)
     if version != "v0":
-        from rfsg.config import ConfigError
-
         raise ConfigError(f"unknown benchmark version '{version}'. Valid versions: {', '.join(VERSIONS)}")
     return make_scene(split, index)
 

@@ -89,9 +89,9 @@ def test_v1_has_no_sub_passage_gaps():
 
 
 def test_generation_rejects_scenes_whose_grid_closes_a_passage(monkeypatch):
-    import rfsg.envs.passages as passages
+    import rfsg.envs.geodesic as geodesic
 
-    monkeypatch.setattr(passages, "add_portals", lambda space, r: [])  # the grid before the fix, checked
+    monkeypatch.setattr(geodesic, "add_portals", lambda space, r: [])  # the grid before the fix, checked
     eps = generate_episodes("test", 0, 12, "easy", version="v0")
     assert len(eps) == 12
     for ep in eps:
