@@ -111,6 +111,7 @@ def _diagnose(args) -> int:
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         payload = {"checkpoint": args.checkpoint, "split": cfg.eval.split, "difficulty": cfg.eval.difficulty,
+                   "success_distance": cfg.env.success_distance, "overrides": args.overrides,
                    "figures": figures, "episodes": [t.__dict__ for t in traces]}
         Path(args.json).write_text(json.dumps(payload, indent=1, default=float))
         print(f"wrote {args.json}")

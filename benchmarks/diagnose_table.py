@@ -1,0 +1,96 @@
+"""The ``rfsg diagnose`` figures of several agents as one markdown table, optionally written into a
+docs block (``rfsg.bench.docs.write_block``), so that docs/results.md quotes the command's output.
+
+    python benchmarks/diagnose_table.py --row "FiLM snapshot=runs/d/film_val_easy.json,runs/d/film_val_medium.json" \\
+        --docs docs/results.md --snippet diagnose
+
+Each row is LABEL=JSON[,JSON...]: the ``--json`` files of ``rfsg diagnose``. Several files of one agent
+(e.g. easy and medium) are pooled by recomputing the figures from their per-episode traces, so a
+pooled row equals one run over all those episodes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+from rfsg.eval.diagnose import EpisodeTrace, summarize
+
+HEADER = ("| agent | episodes | SR | SPL | funnel: in view → ≤ 1 m → stopped | wrong STOPs (median m) | "
+          "STOPs after FORWARD | R² P(STOP): FORWARD count / in a row / distance | P(STOP) goal pose, 1 F / 12 F / 1 turn | "
+          "P(STOP) after 30 steps: goal / start view | agreement: all / goal in view | stuck |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|")
+
+
+def pooled(paths: list[str]) -> dict:
+    """The figures over the episodes of all ``paths`` (the goal-pose probes averaged by episode count)."""
+    traces, probes, success_distance = [], [], None
+    for p in paths:
+        data = json.loads(Path(p).read_text())
+        traces += [EpisodeTrace(**t) for t in data["episodes"]]
+        gp = data["figures"].get("goal_pose")
+        if gp:
+            probes.append(gp)
+        success_distance = data.get("success_distance", 1.0)
+    figures = summarize(traces, [], success_distance)
+    if probes:
+        n = sum(g["episodes"] for g in probes)
+
+        def avg(get):
+            vals = [(get(g), g["episodes"]) for g in probes if not math.isnan(get(g))]
+            return sum(v * k for v, k in vals) / sum(k for _, k in vals) if vals else math.nan
+
+        figures["goal_pose"] = {
+            "episodes": n,
+            "after_forwards": {k: avg(lambda g, k=k: g["after_forwards"][k]) for k in probes[0]["after_forwards"]},
+            "after_turns": {k: avg(lambda g, k=k: g["after_turns"][k]) for k in probes[0]["after_turns"]},
+            "own_steps": probes[0]["own_steps"],
+            "after_own_steps_goal_view": avg(lambda g: g["after_own_steps_goal_view"]),
+            "after_own_steps_start_view": avg(lambda g: g["after_own_steps_start_view"]),
+        }
+    return figures
+
+
+def row(label: str, f: dict) -> str:
+    fun, ws, r2, ag, gp = f["funnel"], f["wrong_stops"], f["p_stop_r2"], f["agreement"], f.get("goal_pose")
+    probe = (f"{gp['after_forwards']['1']:.3f} / {gp['after_forwards']['12']:.3f} / {gp['after_turns']['1']:.3f}"
+             if gp else "–")
+    own = f"{gp['after_own_steps_goal_view']:.3f} / {gp['after_own_steps_start_view']:.3f}" if gp else "–"
+    return (f"| {label} | {f['episodes']} | {f['sr']:.2f} | {f['spl']:.2f} | {fun['goal_seen']} → "
+            f"{fun['within_success_distance']} → {fun['stopped_there']} | {ws['count']} ({ws['median_distance']:.1f}) | "
+            f"{f['stops']['after_forward']}/{f['stops']['count']} | {r2['forward_count']:.2f} / {r2['forward_run']:.2f} / "
+            f"{r2['distance']:.2f} | {probe} | {own} | {ag['all']:.2f} / {ag['goal_in_view']:.2f} | {f['stuck']['count']} |")
+
+
+def table(rows: list[tuple[str, list[str]]]) -> tuple[str, list[tuple[str, dict]]]:
+    figures = [(label, pooled(paths)) for label, paths in rows]
+    lines = [HEADER] + [row(label, f) for label, f in figures]
+    lines += [f"- **{label}**: {f['verdict']}" for label, f in figures]
+    return "\n".join(lines), figures
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--row", action="append", required=True, metavar="LABEL=JSON[,JSON...]")
+    ap.add_argument("--docs", help="write the table into this page's diagnose_table:SNIPPET block")
+    ap.add_argument("--snippet", default="diagnose")
+    args = ap.parse_args(argv)
+    rows = []
+    for spec in args.row:
+        label, _, paths = spec.partition("=")
+        if not paths:
+            raise SystemExit(f"--row {spec!r}: expected LABEL=JSON[,JSON...]")
+        rows.append((label, paths.split(",")))
+    text, _ = table(rows)
+    print(text)
+    if args.docs:
+        from rfsg.bench.docs import write_block
+
+        write_block(args.docs, f"<!-- diagnose_table:{args.snippet} -->\n", "<!-- /diagnose_table -->", text + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

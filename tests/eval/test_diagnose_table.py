@@ -1,0 +1,61 @@
+"""benchmarks/diagnose_table.py: rfsg diagnose JSON files become rows of docs/results.md; pooling
+several files equals one summary over all their episodes."""
+
+import dataclasses
+import importlib.util
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+from rfsg.envs.task import MOVE_FORWARD, STOP, TURN_LEFT
+from rfsg.eval.diagnose import EpisodeTrace, summarize
+
+REPO = Path(__file__).resolve().parents[2]
+spec = importlib.util.spec_from_file_location("diagnose_table", REPO / "benchmarks" / "diagnose_table.py")
+diagnose_table = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(diagnose_table)
+
+
+def _trace(i, success):
+    n = 3 + i
+    return EpisodeTrace(f"e{i}", p_stop=[0.1 * k for k in range(n)], actions=[MOVE_FORWARD] * (n - 1) + [STOP],
+                        expert=[MOVE_FORWARD] * (n - 2) + [TURN_LEFT, STOP], distance=[3.0 - 0.2 * k for k in range(n)],
+                        in_view=[k > 0 for k in range(n)], forwards=list(range(n)), forward_run=list(range(n)),
+                        blocked=[False] * n, success=success, spl=0.5 * success, stopped=True,
+                        final_distance=0.5 if success else 2.0)
+
+
+def _write(path, traces, probe_episodes, after1):
+    gp = {"episodes": probe_episodes, "after_forwards": {"1": after1, "4": 0.2, "12": 0.3},
+          "after_turns": {"1": 0.0, "4": 0.0, "12": 0.0}, "own_steps": 30, "after_own_steps_goal_view": after1,
+          "after_own_steps_start_view": 0.0}
+    figures = dict(summarize(traces, [], 1.0), goal_pose=gp)
+    path.write_text(json.dumps({"success_distance": 1.0, "figures": figures,
+                                "episodes": [dataclasses.asdict(t) for t in traces]}))
+
+
+def test_pooled_rows_equal_one_summary(tmp_path, capsys):
+    a, b = [_trace(0, True), _trace(1, False)], [_trace(2, True), _trace(3, True), _trace(4, False)]
+    _write(tmp_path / "a.json", a, 2, 0.9)
+    _write(tmp_path / "b.json", b, 3, 0.4)
+    pooled = diagnose_table.pooled([str(tmp_path / "a.json"), str(tmp_path / "b.json")])
+    whole = summarize(a + b, [], 1.0)
+    for key in ("sr", "spl", "funnel", "wrong_stops", "stops", "agreement", "p_stop_r2"):
+        assert json.dumps(pooled[key]) == json.dumps(whole[key]), key  # NaN-safe
+    assert pooled["episodes"] == 5 and pooled["sr"] == pytest.approx(3 / 5)
+    # probes weighted by their episode counts: (2 x 0.9 + 3 x 0.4) / 5
+    assert pooled["goal_pose"]["after_forwards"]["1"] == pytest.approx(0.6)
+    assert pooled["goal_pose"]["episodes"] == 5
+
+    doc = tmp_path / "page.md"
+    doc.write_text("x\n<!-- diagnose_table:t -->\nold\n<!-- /diagnose_table -->\ny\n")
+    diagnose_table.main(["--row", f"A={tmp_path / 'a.json'},{tmp_path / 'b.json'}", "--docs", str(doc), "--snippet", "t"])
+    text = doc.read_text()
+    assert "old" not in text and text.startswith("x\n") and text.endswith("y\n")
+    line = next(ln for ln in text.splitlines() if ln.startswith("| A |"))
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    assert cells[1] == "5" and cells[2] == "0.60" and cells[8].startswith("0.600 /")
+    assert f"- **A**: {pooled['verdict']}" in text
+    assert not math.isnan(pooled["p_stop_r2"]["forward_count"])
