@@ -57,6 +57,10 @@ class EnvConfig:
     expert_stop_distance: float = 0.0
     """The expert of ``expert_action`` calls STOP closer than this to the goal (m); 0 = half the
     success distance (rfsg.envs.imagenav.ImageNavEnv.oracle_action's default)."""
+    expert: Literal["shortest", "search"] = "shortest"
+    """The expert of ``expert_action`` and the oracle agent: shortest (the shortest path to the goal,
+    which it knows from the start) or search (rfsg.envs.search: explores rooms and frontiers until the
+    goal position has been in view, then the shortest path; issue 22 item 3)."""
     expert_stop_heading: float = 0.0
     """Degrees. Inside its stop distance the expert (``expert_action`` and the oracle agent) first
     turns in place until its heading is within this of the goal view's, then STOPs, so that the frame
@@ -128,6 +132,8 @@ class EnvConfig:
                 f"need 0 < env.min_goal_distance <= env.max_goal_distance, got {self.min_goal_distance}, {self.max_goal_distance}")
         if self.max_steps < 1 or self.scene_repeat < 1 or self.max_detections < 1:
             raise ConfigError("env.max_steps, env.scene_repeat and env.max_detections must be >= 1")
+        if self.expert not in ("shortest", "search"):
+            raise ConfigError(f"unknown expert 'env.expert={self.expert}'. Valid experts: shortest, search")
         if self.expert_stop_heading != 0 and self.expert_stop_heading < self.turn_angle / 2:
             raise ConfigError(f"env.expert_stop_heading={self.expert_stop_heading} is below half the turn angle "
                               f"({self.turn_angle / 2}): the expert could turn forever. Use 0 (STOP at any "

@@ -34,6 +34,7 @@ from rfsg.envs.detections import apply_noise, boxes_from_ids, pack
 from rfsg.envs.episodes import Episode, episode_set_path, load_episodes, sample_episode, scene_indices, yaw_quaternion
 from rfsg.envs.geodesic import FreeSpace
 from rfsg.envs.supervision import goal_relative
+from rfsg.envs.search import SearchMemory
 from rfsg.envs.visibility import sees
 from rfsg.envs.scenes import DOOR_HEIGHT, WALL_HEIGHT, Scene, classes_of, get_scene, scene_of
 
@@ -150,6 +151,7 @@ class ImageNavEnv(MiniWorldEnv):
         })
         self._noise_rng = np.random.default_rng(0)
         self._walls = None  # (scene, its wall segments) for goal_in_view
+        self._search: SearchMemory | None = None  # env.expert=search
 
     # ------------------------------------------------------------------ scenes
     def _load_scene(self, scene: Scene) -> None:
@@ -274,6 +276,8 @@ class ImageNavEnv(MiniWorldEnv):
         self._distance = self._field.lookup(*ep.start_xz)
         self._shortest = float(ep.info.get("geodesic_distance", self._distance))
         self._dtv = self._distance_to_view()
+        self._search = SearchMemory(self._space, self.cfg.hfov, self.cfg.turn_angle) if self.cfg.expert == "search" else None
+        self._remember()
         return self._observe(), self._supervise({"distance_to_goal": self._distance})
 
     def step(self, action):
@@ -311,6 +315,7 @@ class ImageNavEnv(MiniWorldEnv):
             reward = task.distance_to_view_reward(self._dtv, dtv, match, cfg.slack_reward, cfg.success_reward)
             self._dtv = dtv
         self._distance = distance
+        self._remember()
         terminated = stop
         truncated = not stop and self.step_count >= cfg.max_steps
         info = {"distance_to_goal": distance}
@@ -506,7 +511,14 @@ class ImageNavEnv(MiniWorldEnv):
         self.agent.dir = direction
         distance = self._field.lookup(x, z)
         self._distance = distance if math.isfinite(distance) else self._distance
+        self._remember()
         return self._observe()
+
+    def _remember(self) -> None:
+        """The searching expert's memory takes in the current view (env.expert=search)."""
+        if self._search is not None:
+            self._search.observe(float(self.agent.pos[0]), float(self.agent.pos[2]), float(self.agent.dir),
+                                 self.goal_in_view())
 
     def intersect(self, ent, pos, radius):
         """MiniWorld's collision test; for the agent, ``_collides`` (tested equal to MiniWorld's loop over
@@ -539,31 +551,59 @@ class ImageNavEnv(MiniWorldEnv):
         within ``stop_distance`` (default half the success distance) or when no step gets closer
         inside the success radius. Cells it has already stood on cost 0.5 m per visit, which breaks
         the loops a one-step greedy falls into at gaps narrower than its 30-degree headings can thread.
-        With ``env.expert_stop_heading`` it turns to the goal view's heading before it STOPs."""
+        With ``env.expert_stop_heading`` it turns to the goal view's heading before it STOPs; with
+        ``env.expert=search`` it explores until the goal position has been in view (rfsg.envs.search)."""
         cfg = self.cfg
+        if self._search is not None and not self._search.goal_seen:
+            explored = self._explore_action()
+            if explored is not None:
+                return explored
         stop_distance = cfg.success_distance / 2 if stop_distance is None else stop_distance
-        pos, here = self.agent.pos, self._distance
+        here = self._distance
         if here < stop_distance:
             return self._align_or_stop()
+        best_k, best_d = self._descend(self._field)
+        if best_d >= here and here < cfg.success_distance:
+            return self._align_or_stop()
+        return self._towards(best_k)
+
+    def _descend(self, field) -> tuple[int, float]:
+        """Of the headings reachable by turning, the turn count ``k`` (left positive) whose forward step
+        is free and lowest on ``field`` (plus 0.5 m per earlier visit of its cell), and that value."""
+        cfg = self.cfg
         n = int(round(360 / cfg.turn_angle))
         ks = sorted(range(-(n // 2) + 1, n // 2 + 1), key=abs)  # 0, 1, -1, 2, ... prefers fewer turns on ties
         headings = self.agent.dir + math.radians(cfg.turn_angle) * np.array(ks, np.float64)
         steps = np.stack([np.cos(headings), np.zeros_like(headings), -np.sin(headings)], axis=1)
-        points = pos[None, :] + cfg.forward_step * steps
+        points = self.agent.pos[None, :] + cfg.forward_step * steps
         blocked = self._collides(points)
         best_k, best_d = 0, math.inf
         for k, nxt, hit in zip(ks, points, blocked):
             if hit:
                 continue
-            d = self._field.lookup(float(nxt[0]), float(nxt[2]))
+            d = field.lookup(float(nxt[0]), float(nxt[2]))
             d += 0.5 * self._visits.get(self._space.cell_of(float(nxt[0]), float(nxt[2])), 0)
             if d < best_d - 1e-6:
                 best_k, best_d = k, d
-        if best_d >= here and here < cfg.success_distance:
-            return self._align_or_stop()
-        if best_k == 0:
+        return best_k, best_d
+
+    @staticmethod
+    def _towards(k: int) -> int:
+        if k == 0:
             return task.MOVE_FORWARD
-        return task.TURN_LEFT if best_k > 0 else task.TURN_RIGHT
+        return task.TURN_LEFT if k > 0 else task.TURN_RIGHT
+
+    def _explore_action(self) -> int | None:
+        """The searching expert before the goal has been seen: scan a new room by turning, else walk to
+        the nearest frontier; None when no frontier is left (then the shortest path takes over)."""
+        x, z = float(self.agent.pos[0]), float(self.agent.pos[2])
+        if self._search.needs_scan(x, z):
+            return task.TURN_LEFT
+        field = self._search.target_field_for(x, z)
+        if field is None:
+            return None
+        best_k, best_d = self._descend(field)
+        return task.TURN_LEFT if not math.isfinite(best_d) else self._towards(best_k)
 
     def _align_or_stop(self) -> int:
         """STOP, or with ``env.expert_stop_heading`` the short turn towards the goal view's heading

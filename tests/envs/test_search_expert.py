@@ -1,0 +1,91 @@
+"""env.expert=search (issue 22 item 3): the expert acts on what the agent has seen. Until the goal
+position has been in view its actions do not depend on where the goal is; it scans a new room by
+turning; and it reaches the goal in every shipped val episode."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from rfsg.envs.episodes import episode_set_path, load_episodes
+from rfsg.envs.task import STOP, TURN_LEFT, heading_error
+
+
+def _env(**kw):
+    from rfsg.envs.imagenav import ImageNavEnv
+
+    return ImageNavEnv(split="val", resolution=64, seed=0, num_actions=4, detections=False, expert="search",
+                       expert_stop_heading=15.0, max_steps=500, **kw)
+
+
+def _run(env, episode, limit=500):
+    env.reset(options={"episode": episode})
+    actions, seen = [], []
+    while True:
+        seen.append(env._search is not None and env._search.goal_seen)
+        a = env.oracle_action()
+        actions.append(a)
+        _, _, term, trunc, info = env.step(a)
+        if term or trunc or len(actions) >= limit:
+            return actions, seen, info
+
+
+def _hidden_goal_pair(env):
+    """An episode whose goal is out of sight from the start, and the same episode with its goal moved
+    to another free cell that is also out of sight (the start and its view unchanged), such that the
+    shortest path leaves the start in another direction."""
+    for ep in load_episodes(episode_set_path("v1/val_hard")):
+        env.reset(options={"episode": ep})
+        if env._search.goal_seen:
+            continue
+        way = env._descend(env._field)[0]
+        space = env._space
+        free = space.centres[space.free]
+        rng = np.random.default_rng(0)
+        for c in free[rng.permutation(len(free))[:200]]:
+            moved = dataclasses.replace(ep, goals=[{"position": [float(c[0]), 0.0, float(c[1])]}])
+            env.reset(options={"episode": moved})
+            far = math.hypot(c[0] - ep.goal_xz[0], c[1] - ep.goal_xz[1]) > 3.0
+            if (far and not env._search.goal_seen and math.isfinite(env.geodesic_distance())
+                    and env._descend(env._field)[0] != way):
+                return ep, moved
+    pytest.fail("no val_hard episode with a hidden goal")
+
+
+def test_exploration_does_not_depend_on_the_goal():
+    env = _env()
+    try:
+        ep, moved = _hidden_goal_pair(env)
+        a1, s1, _ = _run(env, ep)
+        a2, s2, _ = _run(env, moved)
+        first = min(s1.index(True) if True in s1 else len(s1), s2.index(True) if True in s2 else len(s2))
+        assert first >= 3  # several steps of search before either goal comes into view
+        assert a1[:first] == a2[:first]
+        assert a1[0] == TURN_LEFT  # a new room: it scans first
+        # negative control: the shortest-path expert heads for the goal from the first step
+        env.cfg.expert = "shortest"
+        b1, _, _ = _run(env, ep, limit=1)
+        b2, _, _ = _run(env, moved, limit=1)
+        assert b1 != b2
+    finally:
+        env.close()
+
+
+def test_search_expert_reaches_every_shipped_val_goal():
+    env = _env()
+    try:
+        env.reset(seed=0)
+        steps, shortest_steps, failed = [], [], []
+        for d in ("easy", "medium", "hard"):
+            for ep in load_episodes(episode_set_path(f"v1/val_{d}")):
+                actions, _, info = _run(env, ep)
+                if not (actions[-1] == STOP and info["success"] == 1.0):
+                    failed.append(ep.episode_id)
+                assert math.degrees(heading_error(env.agent.dir, ep.goal_dir)) <= 15.0 + 1e-6
+                steps.append(len(actions))
+        assert not failed, failed
+        assert len(steps) == 150
+        assert np.mean(steps) > 30  # it searches: more steps than a shortest path to 1.5-10 m goals needs
+    finally:
+        env.close()
