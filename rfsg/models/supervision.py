@@ -38,11 +38,20 @@ class GoalRelativeHead(nn.Module):
         return self.mlp(visual)
 
 
-def supervision_loss(pred: torch.Tensor, target: torch.Tensor) -> dict[str, torch.Tensor]:
-    """Per-part losses averaged over all steps; ``target`` is ``goal_relative``."""
+def supervision_loss(pred: torch.Tensor, target: torch.Tensor,
+                     direction_mask: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+    """Per-part losses averaged over all steps; ``target`` is ``goal_relative``. With a boolean
+    ``direction_mask`` (pred's shape without the last axis) the position and heading parts average
+    over the masked-in pairs only: where the goal position is not in view, nothing in the two images
+    says which way it lies, and such targets only teach the mean."""
     pred, target = pred.float(), target.float()
     scale = target.new_tensor([DISTANCE_SCALE, DISTANCE_SCALE, DISTANCE_SCALE, 1.0, 1.0])
     reg = F.smooth_l1_loss(pred[..., :5], target[..., :5] / scale, reduction="none")
     stop = F.binary_cross_entropy_with_logits(pred[..., 5:], target[..., 5:])
-    return {"distance": reg[..., :1].mean(), "position": reg[..., 1:3].mean(), "heading": reg[..., 3:5].mean(),
-            "stop": stop}
+    if direction_mask is None:
+        position, heading = reg[..., 1:3].mean(), reg[..., 3:5].mean()
+    else:
+        w = direction_mask.float().unsqueeze(-1)
+        n = w.sum().clamp(min=1.0)
+        position, heading = (reg[..., 1:3] * w).sum() / (2 * n), (reg[..., 3:5] * w).sum() / (2 * n)
+    return {"distance": reg[..., :1].mean(), "position": position, "heading": heading, "stop": stop}

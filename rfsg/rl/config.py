@@ -110,6 +110,18 @@ class PretrainConfig:
     """Metres."""
     far_per_scene: int = 32
     """Observation views uniform over the scene's free space."""
+    landmark_per_goal: int = 0
+    """Observation views per goal 2-4 m away (geodesic) facing the goal position: its landmark seen from
+    afar, in view but not a STOP, the switch's hard negatives (issue 22 item 4)."""
+    visible_fraction: float = 0.0
+    """Share of the non-STOP pairs of a batch drawn among those whose goal position is in view of the
+    observation (rfsg.envs.visibility), where "which way" can be seen at all."""
+    mask_direction: bool = False
+    """Train the position and heading targets only on pairs whose goal position is in view."""
+    augment_shift: int = 0
+    """Training observations (not goals) shifted by up to this many pixels (replicated edges)."""
+    augment_jitter: float = 0.0
+    """Training observations (not goals): brightness and per-channel gain drawn from 1 +- this."""
     max_distance: float = 8.0
     """Pairs farther apart than this (geodesic metres) are not drawn."""
     stop_fraction: float = 0.35
@@ -141,6 +153,12 @@ class PretrainConfig:
                      "steps", "eval_interval", "eval_batches", "checkpoint_interval"):
             if getattr(self, name) < 1:
                 raise ConfigError(f"'pretrain.{name}' must be at least 1, got {getattr(self, name)}")
+        if not 0.0 <= self.visible_fraction <= 1.0:
+            raise ConfigError(f"'pretrain.visible_fraction' must lie in [0, 1], got {self.visible_fraction}")
+        if self.augment_shift < 0 or not 0.0 <= self.augment_jitter < 1.0 or self.landmark_per_goal < 0:
+            raise ConfigError("'pretrain.augment_shift' and 'landmark_per_goal' must be >= 0 and "
+                              f"'pretrain.augment_jitter' in [0, 1), got {self.augment_shift}, "
+                              f"{self.landmark_per_goal}, {self.augment_jitter}")
         if not 0.0 <= self.stop_fraction <= 1.0:
             raise ConfigError(f"'pretrain.stop_fraction' must lie in [0, 1], got {self.stop_fraction}")
 

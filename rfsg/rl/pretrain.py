@@ -34,6 +34,7 @@ import torch.nn.functional as F
 import yaml
 
 from rfsg.envs.supervision import goal_relative
+from rfsg.envs.visibility import sees
 from rfsg.errors import ConfigError
 from rfsg.models.supervision import STOP_SUCCESS, supervision_loss
 
@@ -55,6 +56,7 @@ class ViewPairs:
     dist: np.ndarray        # (sum over goals of its scene's observation count,) float32, inf = unreachable
     action: np.ndarray      # like dist, int8: the shortest-path expert's action from the observation pose
     dist_start: np.ndarray  # (G + 1,)
+    visible: np.ndarray     # like dist, bool: the goal position in view from the observation pose (rfsg.envs.visibility)
 
     def save(self, path: str | Path) -> None:
         path = Path(path)
@@ -78,10 +80,22 @@ class ViewPairs:
                    np.concatenate([p.goals for p in parts]), np.concatenate([p.goal_pose for p in parts]),
                    np.concatenate([p.goal_scene + o for p, o in zip(parts, scene_off)]),
                    np.concatenate([p.dist for p in parts]), np.concatenate([p.action for p in parts]),
-                   np.concatenate([[0]] + [p.dist_start[1:] + o for p, o in zip(parts, dist_off)]))
+                   np.concatenate([[0]] + [p.dist_start[1:] + o for p, o in zip(parts, dist_off)]),
+                   np.concatenate([p.visible for p in parts]))
 
     def distances(self, g: int) -> np.ndarray:
         return self.dist[self.dist_start[g]:self.dist_start[g + 1]]
+
+    def visibility(self, goal_ids: np.ndarray, obs_rows: np.ndarray) -> np.ndarray:
+        """(M * K,) bool for goals ``goal_ids`` with K rows each (the layout of ``sample_batch``): is the
+        goal position in view from the observation."""
+        k = len(obs_rows) // len(goal_ids)
+        out = np.empty(len(obs_rows), bool)
+        for i, g in enumerate(goal_ids):
+            rows = obs_rows[i * k:(i + 1) * k]
+            seg = self.visible[self.dist_start[g]:self.dist_start[g + 1]]
+            out[i * k:(i + 1) * k] = seg[rows - self.obs_start[self.goal_scene[g]]]
+        return out
 
     def actions(self, g: int, obs_rows: np.ndarray) -> np.ndarray:
         """The expert's action at observation rows ``obs_rows`` towards goal ``g`` -> (K,) int64."""
@@ -99,6 +113,8 @@ class ViewPairs:
                                        success_distance, max_heading_error) for o, dd in zip(obs_rows, d)])
 
 
+LANDMARK_RANGE = (2.0, 4.0)
+"""Geodesic metres of the ``pretrain.landmark_per_goal`` views that face the goal position from afar."""
 RENDER_CHUNK = 25
 """Scenes per render task; each chunk has its own seed, so the views do not depend on the worker count."""
 
@@ -143,7 +159,7 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
         return env.oracle_action(ec.expert_stop_distance or None)
 
     obs, obs_pose, obs_start, goals, goal_pose, goal_scene = [], [], [0], [], [], []
-    dist, action, dist_start = [], [], [0]
+    dist, action, dist_start, visible = [], [], [0], []
     try:
         for s, index in enumerate(indices):
             scene = scene_of(ec.version, split, index)
@@ -168,9 +184,15 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
                         aligned = rng.random() < 0.5
                         heading = gdir + rng.uniform(-math.pi / 3, math.pi / 3) if aligned else rng.uniform(-math.pi, math.pi)
                         poses.append((x, z, heading))
+                if pc.landmark_per_goal:  # the goal's landmark seen from afar: STOP's hard negatives
+                    mid = field_.cells_within(*LANDMARK_RANGE)
+                    for x, z in mid[rng.choice(len(mid), min(pc.landmark_per_goal, len(mid)), replace=False)]:
+                        facing = math.atan2(-(gz - z), gx - x) + rng.uniform(-math.pi / 12, math.pi / 12)
+                        poses.append((x, z, facing))
             free = env._space.centres[env._space.free]
             for x, z in free[rng.choice(len(free), pc.far_per_scene, replace=False)]:
                 poses.append((x, z, rng.uniform(-math.pi, math.pi)))
+            walls = scene.wall_segments()
             obs += [render(*p) for p in poses]
             obs_pose += poses
             obs_start.append(len(obs))
@@ -180,19 +202,21 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
                 goals.append(render(*pose))
                 dist.append(np.array([field_.lookup(x, z) for x, z, _ in poses], np.float32))
                 action.append(np.array([expert(field_, *p) for p in poses], np.int8))
+                visible.append(np.array([sees(walls, (x, z), h, np.array([pose[:2]]), ec.hfov)[0] for x, z, h in poses]))
                 dist_start.append(dist_start[-1] + len(poses))
     finally:
         env.close()
     return ViewPairs(np.stack(obs), np.array(obs_pose, np.float32), np.array(obs_start), np.stack(goals),
                      np.array(goal_pose, np.float32), np.array(goal_scene), np.concatenate(dist), np.concatenate(action),
-                     np.array(dist_start))
+                     np.array(dist_start), np.concatenate(visible))
 
 
 def sample_batch(pairs: ViewPairs, rng: np.random.Generator, batch_goals: int, obs_per_goal: int,
                  stop_fraction: float, success_distance: float, max_distance: float,
-                 max_heading_error: float = math.pi):
+                 max_heading_error: float = math.pi, visible_fraction: float = 0.0):
     """-> (goal ids (M,), observation rows (M * K,), goal_relative labels (M * K, 6), expert actions
-    (M * K,)); goal i owns rows i*K:(i+1)*K. ``max_heading_error`` (rad): the STOP label's view match."""
+    (M * K,)); goal i owns rows i*K:(i+1)*K. ``max_heading_error`` (rad): the STOP label's view match;
+    ``visible_fraction``: share of the non-STOP picks drawn among the pairs whose goal is in view."""
     goal_ids = rng.integers(len(pairs.goals), size=batch_goals)
     rows, labels, actions = [], [], []
     for g in goal_ids:
@@ -200,9 +224,16 @@ def sample_batch(pairs: ViewPairs, rng: np.random.Generator, batch_goals: int, o
         reachable = np.flatnonzero(np.isfinite(d) & (d <= max_distance))
         near = np.flatnonzero(d < success_distance)
         pick = reachable[rng.integers(len(reachable), size=obs_per_goal)]
+        stop = np.zeros(obs_per_goal, bool)
         if len(near):
             stop = rng.random(obs_per_goal) < stop_fraction
             pick[stop] = near[rng.integers(len(near), size=int(stop.sum()))]
+        if visible_fraction > 0:
+            seen = np.flatnonzero(pairs.visible[pairs.dist_start[g]:pairs.dist_start[g + 1]] & np.isfinite(d)
+                                  & (d <= max_distance))
+            take = ~stop & (rng.random(obs_per_goal) < visible_fraction)
+            if len(seen):
+                pick[take] = seen[rng.integers(len(seen), size=int(take.sum()))]
         r = pick + pairs.obs_start[pairs.goal_scene[g]]
         rows.append(r)
         labels.append(pairs.labels(g, r, success_distance, max_heading_error))
@@ -210,12 +241,32 @@ def sample_batch(pairs: ViewPairs, rng: np.random.Generator, batch_goals: int, o
     return goal_ids, np.concatenate(rows), np.concatenate(labels), np.concatenate(actions)
 
 
-def pair_predictions(policy, pairs: ViewPairs, goal_ids, rows, device):
+def augment(rgb: torch.Tensor, generator: torch.Generator, shift: int, jitter: float) -> torch.Tensor:
+    """uint8 (B, H, W, 3) images, each shifted by up to ``shift`` pixels (edges replicated) and scaled in
+    brightness and per-channel gain by factors in [1 - jitter, 1 + jitter]; deterministic in ``generator``."""
+    b, h, w, _ = rgb.shape
+    x = rgb.permute(0, 3, 1, 2).float()
+    if shift:
+        x = F.pad(x, (shift, shift, shift, shift), mode="replicate")
+        dy, dx = (torch.randint(0, 2 * shift + 1, (b,), generator=generator) for _ in range(2))
+        rows = (dy[:, None] + torch.arange(h)[None]).to(x.device)  # (B, H)
+        cols = (dx[:, None] + torch.arange(w)[None]).to(x.device)  # (B, W)
+        x = x[torch.arange(b, device=x.device)[:, None, None, None], torch.arange(3, device=x.device)[None, :, None, None],
+              rows[:, None, :, None], cols[:, None, None, :]]
+    if jitter:
+        gain = 1 + jitter * (2 * torch.rand(b, 1, 1, 1, generator=generator) - 1)
+        gain = gain * (1 + jitter * (2 * torch.rand(b, 3, 1, 1, generator=generator) - 1))
+        x = x * gain.to(x.device)
+    return x.clamp(0, 255).round().to(torch.uint8).permute(0, 2, 3, 1).contiguous()
+
+
+def pair_predictions(policy, pairs: ViewPairs, goal_ids, rows, device, transform=None):
     """Each pair as the first step of an episode (zero GRU state, no previous action), for goals
     ``goal_ids`` with K rows each -> (supervision head (M * K, 6), action logits (M * K, A), the
-    policy's auxiliary loss or None)."""
+    policy's auxiliary loss or None). ``transform`` maps the observation images (not the goals)."""
     k = len(rows) // len(goal_ids)
-    obs = {"rgb": torch.from_numpy(pairs.obs[rows]).to(device),
+    rgb = torch.from_numpy(pairs.obs[rows])
+    obs = {"rgb": (rgb if transform is None else transform(rgb)).to(device),
            "imagegoal": torch.from_numpy(pairs.goals[goal_ids]).to(device)}
     goal_index = torch.arange(len(goal_ids), device=device).repeat_interleave(k)
     state = policy.initial_state(len(rows), device)
@@ -226,35 +277,72 @@ def pair_predictions(policy, pairs: ViewPairs, goal_ids, rows, device):
     return policy.supervision(visual), policy.action_logits(out, visual), aux
 
 
-@torch.no_grad()
-def evaluate_pairs(policy, pairs: ViewPairs, batches, device, success_distance: float) -> dict[str, float]:
-    """Held-out metrics: distance and position MAE (m), heading error (deg), STOP-success ROC-AUC and
-    accuracy, and the agreement of the greedy first action with the expert's."""
+AHEAD = math.radians(15.0)
+"""Half a turn step: the goal position within this bearing counts as ahead (direction class 1)."""
+
+
+def direction_class(forward: torch.Tensor, left: torch.Tensor) -> torch.Tensor:
+    """Where the goal position lies in the agent frame: 0 left, 1 ahead (|bearing| <= AHEAD), 2 right."""
+    bearing = torch.atan2(left, forward)
+    return torch.where(bearing > AHEAD, 0, torch.where(bearing < -AHEAD, 2, 1))
+
+
+def _wrong_goals(pairs: ViewPairs, goal_ids: np.ndarray) -> np.ndarray:
+    """For each goal, a goal of another scene (the wrong-goal control), deterministically."""
+    out = []
+    for g in goal_ids:
+        others = np.flatnonzero(pairs.goal_scene != pairs.goal_scene[g])
+        out.append(others[(int(g) * 7919) % len(others)] if len(others) else g)
+    return np.array(out)
+
+
+def _pair_metrics(p: torch.Tensor, t: torch.Tensor, visible: torch.Tensor, agree: torch.Tensor) -> dict[str, float]:
     from rfsg.detect.encoder_eval import roc_auc
 
-    was_training = policy.training
-    policy.eval()
-    preds, targets, agree = [], [], []
-    for goal_ids, rows, labels, actions in batches:
-        sup, logits, _ = pair_predictions(policy, pairs, goal_ids, rows, device)
-        preds.append(sup.float().cpu())
-        targets.append(torch.from_numpy(labels))
-        agree.append(logits.argmax(-1).cpu() == torch.from_numpy(actions))
-    policy.train(was_training)
-    p, t = torch.cat(preds), torch.cat(targets)
     stop = t[:, STOP_SUCCESS] > 0.5
     yaw_err = torch.atan2(p[:, 4], p[:, 3]) - torch.atan2(t[:, 4], t[:, 3])
     yaw_err = torch.rad2deg(torch.atan2(torch.sin(yaw_err), torch.cos(yaw_err)).abs())
     logit = p[:, STOP_SUCCESS]
+    truth, guess = direction_class(t[:, 1], t[:, 2])[visible], direction_class(p[:, 1], p[:, 2])[visible]
+    majority = float(torch.bincount(truth, minlength=3).max() / max(len(truth), 1)) if len(truth) else math.nan
     return {"distance_mae": float((p[:, 0] - t[:, 0]).abs().mean()),
             "position_mae": float((p[:, 1:3] - t[:, 1:3]).abs().mean()),
             "heading_error_deg": float(yaw_err.mean()),
             "stop_auc": roc_auc(logit[stop].numpy(), logit[~stop].numpy()) if stop.any() and (~stop).any() else math.nan,
             "stop_accuracy": float(((logit > 0) == stop).float().mean()),
-            "action_accuracy": float(torch.cat(agree).float().mean())}
+            "action_accuracy": float(agree.float().mean()),
+            "direction_accuracy": float((guess == truth).float().mean()) if len(truth) else math.nan,
+            "direction_majority": majority,
+            "visible_share": float(visible.float().mean())}
 
 
-RENDER_KEYS = ("goals_per_scene", "near_per_goal", "near_radius", "far_per_scene")
+@torch.no_grad()
+def evaluate_pairs(policy, pairs: ViewPairs, batches, device, success_distance: float,
+                   controls: bool = True) -> dict[str, float]:
+    """Held-out metrics: distance and position MAE (m), heading error (deg), STOP-success ROC-AUC and
+    accuracy, the agreement of the greedy first action with the expert's, and the 3-class direction
+    accuracy (left / ahead / right of the goal position, on the pairs whose goal is in view) beside its
+    majority rate. With ``controls`` the same under ``wrong_goal/``, each goal image replaced by one of
+    another scene: what the metrics reach without the goal."""
+    was_training = policy.training
+    policy.eval()
+    out = {}
+    for prefix, swap in (("", False), ("wrong_goal/", True)) if controls else (("", False),):
+        preds, targets, agree, visible = [], [], [], []
+        for goal_ids, rows, labels, actions in batches:
+            shown = _wrong_goals(pairs, goal_ids) if swap else goal_ids
+            sup, logits, _ = pair_predictions(policy, pairs, shown, rows, device)
+            preds.append(sup.float().cpu())
+            targets.append(torch.from_numpy(labels))
+            agree.append(logits.argmax(-1).cpu() == torch.from_numpy(actions))
+            visible.append(torch.from_numpy(pairs.visibility(goal_ids, rows)))
+        m = _pair_metrics(torch.cat(preds), torch.cat(targets), torch.cat(visible), torch.cat(agree))
+        out.update({f"{prefix}{k}": v for k, v in m.items()})
+    policy.train(was_training)
+    return out
+
+
+RENDER_KEYS = ("goals_per_scene", "near_per_goal", "near_radius", "far_per_scene", "landmark_per_goal")
 
 
 def _view_pairs(cfg, split: str, num_scenes: int, seed: int, data_dir: Path) -> ViewPairs:
@@ -305,8 +393,8 @@ def pretrain(cfg, resume: bool = False) -> Path:
     val_pairs = _view_pairs(cfg, "val", pc.val_scenes, cfg.seed + 1, data_dir)
     sd, view = cfg.env.success_distance, math.radians(cfg.env.stop_label_angle)
     val_rng = np.random.default_rng(cfg.seed + 2)
-    val_batches = [sample_batch(val_pairs, val_rng, pc.batch_goals, pc.obs_per_goal, pc.stop_fraction, sd, pc.max_distance, view)
-                   for _ in range(pc.eval_batches)]
+    val_batches = [sample_batch(val_pairs, val_rng, pc.batch_goals, pc.obs_per_goal, pc.stop_fraction, sd, pc.max_distance, view,
+                                pc.visible_fraction) for _ in range(pc.eval_batches)]
 
     policy = build_policy(cfg, device=device).train()
     optimizer = torch.optim.Adam(policy.parameters(), lr=pc.lr, eps=cfg.ppo.eps)
@@ -330,12 +418,18 @@ def pretrain(cfg, resume: bool = False) -> Path:
         step = int(counters["update"])
         # The batch depends on (seed, step) only, so a resumed run draws the same batches.
         goal_ids, rows, labels, actions = sample_batch(train_pairs, np.random.default_rng([cfg.seed, step]), pc.batch_goals,
-                                              pc.obs_per_goal, pc.stop_fraction, sd, pc.max_distance, view)
+                                              pc.obs_per_goal, pc.stop_fraction, sd, pc.max_distance, view,
+                                              pc.visible_fraction)
         for group in optimizer.param_groups:  # linear warm-up, then cosine decay to 10%
             warm = min(1.0, (step + 1) / max(pc.warmup_steps, 1))
             group["lr"] = pc.lr * warm * (0.55 + 0.45 * math.cos(math.pi * step / pc.steps))
-        pred, logits, aux = pair_predictions(policy, train_pairs, goal_ids, rows, device)
-        losses = supervision_loss(pred, torch.from_numpy(labels).to(device))
+        transform = None
+        if pc.augment_shift or pc.augment_jitter:
+            gen = torch.Generator().manual_seed(cfg.seed * 1_000_003 + step)
+            transform = lambda rgb, gen=gen: augment(rgb, gen, pc.augment_shift, pc.augment_jitter)  # noqa: E731
+        pred, logits, aux = pair_predictions(policy, train_pairs, goal_ids, rows, device, transform)
+        mask = torch.from_numpy(train_pairs.visibility(goal_ids, rows)).to(device) if pc.mask_direction else None
+        losses = supervision_loss(pred, torch.from_numpy(labels).to(device), mask)
         if pc.action_coef:
             losses["action"] = pc.action_coef * F.cross_entropy(logits.float(), torch.from_numpy(actions).to(device))
         if aux is not None:

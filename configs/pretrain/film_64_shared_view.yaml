@@ -1,0 +1,13 @@
+# Issue 22 item 4: pretraining on pairs that share a view. As film_64.yaml, plus: views of each goal's
+# landmark from 2-4 m (STOP's hard negatives), 60% of the non-STOP pairs drawn with the goal position in
+# view, direction targets only where it is in view, shifted and colour-jittered observations, and the
+# view-match STOP label (env.stop_label_angle, 30 degrees by default).
+base: film_64.yaml
+train:
+  run_dir: runs/pretrain_film_64_sv
+pretrain:
+  landmark_per_goal: 2
+  visible_fraction: 0.6
+  mask_direction: true
+  augment_shift: 4
+  augment_jitter: 0.2
