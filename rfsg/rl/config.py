@@ -80,6 +80,12 @@ class ILConfig:
     episode, so the rollout keeps visiting the states beyond it. false = plain DAgger."""
     value_loss_coef: float = 0.5
     """Weight of the critic's regression on the GAE returns (0 leaves the critic untrained)."""
+    buffer_episodes: int = 0
+    """Keep the last this many finished episodes of the rollouts (rfsg.rl.aggregate; 0: no buffer,
+    plain DAgger). Emptied at every checkpoint, so that resume stays exact."""
+    buffer_passes: int = 0
+    """Extra minibatches per update drawn from the buffer, each ``ppo.num_steps`` x (num_envs /
+    ppo.num_mini_batch) steps of whole episodes from a zero state: more gradient passes per rendered frame."""
 
     def validate(self) -> None:
         for name in ("beta_start", "beta_end"):
@@ -90,6 +96,10 @@ class ILConfig:
             raise ConfigError(f"'il.beta_frames' must be >= 0, got {self.beta_frames}")
         if self.inflection_weight <= 0:
             raise ConfigError(f"'il.inflection_weight' must be positive (1 turns it off), got {self.inflection_weight}")
+        if self.buffer_episodes < 0 or self.buffer_passes < 0:
+            raise ConfigError("'il.buffer_episodes' and 'il.buffer_passes' must be >= 0")
+        if self.buffer_passes and not self.buffer_episodes:
+            raise ConfigError("'il.buffer_passes' draws from the episode buffer: set il.buffer_episodes > 0 too")
         if not 0.0 <= self.label_smoothing < 1.0:
             raise ConfigError(f"'il.label_smoothing' must lie in [0, 1), got {self.label_smoothing}")
 

@@ -19,9 +19,11 @@ waiting in a gradient all-reduce.
 from __future__ import annotations
 
 import copy
+import itertools
 import warnings
 from collections import defaultdict
 from contextlib import nullcontext
+from typing import Iterable
 
 import torch
 import torch.distributed as dist
@@ -125,8 +127,9 @@ class Learner:
     def loss(self, out: dict, batch: dict) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
         raise NotImplementedError
 
-    def update(self, storage: RolloutStorage) -> dict[str, float]:
-        """Run ``ppo_epochs`` x ``num_mini_batch`` gradient steps; return averaged statistics.
+    def update(self, storage: RolloutStorage, extra: Iterable[dict] = ()) -> dict[str, float]:
+        """Run ``ppo_epochs`` x ``num_mini_batch`` gradient steps, then one per batch of ``extra`` (the
+        aggregation buffer's, rfsg.rl.aggregate); return averaged statistics.
 
         The returned dict has ``skipped`` = 1.0 when a non-finite loss aborted the update.
         """
@@ -135,29 +138,29 @@ class Learner:
         sums: dict[str, float] = defaultdict(float)
         count = 0
         self.policy.train()
-        for _ in range(cfg.ppo_epochs):
-            for batch in storage.minibatches(cfg.num_mini_batch):
-                with self._autocast(device):
-                    out = self.evaluate(batch["obs"], batch["states"], batch["prev_actions"], batch["masks"])
-                loss, parts = self.loss(out, batch)
-                for name, term in supervision_terms(out, batch, self.supervision_coef).items():
-                    loss = loss + term
-                    parts[f"aux/{name}"] = term
-                if not _all_agree(bool(torch.isfinite(loss)), device):
-                    return self._abort(backup, f"loss is {loss.item()}")
-                self.optimizer.zero_grad(set_to_none=True)
-                loss.backward()
-                for p in self.frozen:
-                    p.grad = None
-                grad_norm = nn.utils.clip_grad_norm_(self.params, cfg.max_grad_norm)
-                if not _all_agree(bool(torch.isfinite(grad_norm)), device):
-                    return self._abort(backup, f"gradient norm is {grad_norm.item()}")
-                self.optimizer.step()
-                for k, v in parts.items():
-                    sums[k] += float(v.detach())
-                sums["grad_norm"] += float(grad_norm.detach())
-                sums["loss"] += float(loss.detach())
-                count += 1
+        rollout = (b for _ in range(cfg.ppo_epochs) for b in storage.minibatches(cfg.num_mini_batch))
+        for batch in itertools.chain(rollout, extra):
+            with self._autocast(device):
+                out = self.evaluate(batch["obs"], batch["states"], batch["prev_actions"], batch["masks"])
+            loss, parts = self.loss(out, batch)
+            for name, term in supervision_terms(out, batch, self.supervision_coef).items():
+                loss = loss + term
+                parts[f"aux/{name}"] = term
+            if not _all_agree(bool(torch.isfinite(loss)), device):
+                return self._abort(backup, f"loss is {loss.item()}")
+            self.optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            for p in self.frozen:
+                p.grad = None
+            grad_norm = nn.utils.clip_grad_norm_(self.params, cfg.max_grad_norm)
+            if not _all_agree(bool(torch.isfinite(grad_norm)), device):
+                return self._abort(backup, f"gradient norm is {grad_norm.item()}")
+            self.optimizer.step()
+            for k, v in parts.items():
+                sums[k] += float(v.detach())
+            sums["grad_norm"] += float(grad_norm.detach())
+            sums["loss"] += float(loss.detach())
+            count += 1
         self.policy.eval()
         stats = {k: v / count for k, v in sums.items()}
         stats["skipped"] = 0.0

@@ -30,6 +30,7 @@ from rfsg.rl import checkpoint as ckpt_io
 from rfsg.rl.distributed import (DistInfo, StragglerCounter, all_gather_objects, barrier, init_distributed,
                                  shutdown, worker_device, wrap_ddp)
 from rfsg.rl.logger import EpisodeWindow, RunLogger
+from rfsg.rl.aggregate import EpisodeBuffer
 from rfsg.rl.il import DAgger, beta
 from rfsg.rl.ppo import PPO, EvaluateSequence
 from rfsg.rl.rollout import RolloutStorage, obs_to_torch
@@ -142,6 +143,8 @@ class Trainer:
         learner = dict(evaluate=evaluate, bf16=tc.bf16, supervision_coef=tc.supervision_coef)
         self.ppo = (DAgger(self.policy, cfg.ppo, cfg.il, **learner) if tc.algo == "il"
                     else PPO(self.policy, cfg.ppo, **learner))
+        self.buffer = (EpisodeBuffer(cfg.il.buffer_episodes, tc.num_envs)
+                       if tc.algo == "il" and cfg.il.buffer_episodes else None)
         if saved is not None:
             self.ppo.optimizer.load_state_dict(saved["optimizer"])
             ckpt_io.restore_rng(saved["rng"][self.info.rank])
@@ -299,7 +302,12 @@ class Trainer:
             with torch.no_grad(), self._autocast():
                 next_value = self.policy.get_value(*self.storage.current()).float()
             self.storage.compute_returns(next_value, self.cfg.ppo.gamma, self.cfg.ppo.gae_lambda)
-            stats = self.ppo.update(self.storage)
+            extra = ()
+            if self.buffer is not None:
+                self.buffer.add_rollout(self.storage)
+                extra = self.buffer.minibatches(self.cfg.il.buffer_passes, self.cfg.ppo.num_steps,
+                                                max(1, tc.num_envs // self.cfg.ppo.num_mini_batch), self.device)
+            stats = self.ppo.update(self.storage, extra)
             self.storage.after_update()
             self.act_state.pop("goal_image")  # the weights changed: re-encode every goal at the next step
             t_update = time.time() - t0 - t_rollout
@@ -325,6 +333,8 @@ class Trainer:
                 self.logger.scalars(c["update"], c["frames"], scalars)
             if c["update"] % tc.checkpoint_interval == 0 or c["update"] == self.num_updates:
                 c["env_epoch"] += 1
+                if self.buffer is not None:
+                    self.buffer.clear()  # its episodes are not in the checkpoint: a resumed run starts empty too
                 last_path = self.save()
                 if c["update"] < self.num_updates:
                     self._start_episodes()

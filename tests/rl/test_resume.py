@@ -22,7 +22,9 @@ def _train_cmd(run_dir, *extra):
             f"train.total_frames={UPDATES * 2 * 8}", "train.checkpoint_interval=1", "ppo.lr=0.001", *extra]
 
 
-ALGOS = {"ppo": [], "il": ["train.algo=il", "model.supervision=true", "il.beta_frames=32"]}
+ALGOS = {"ppo": [], "il": ["train.algo=il", "model.supervision=true", "il.beta_frames=32"],
+         "il_buffer": ["train.algo=il", "model.supervision=true", "il.beta_frames=32", "il.buffer_episodes=8",
+                       "il.buffer_passes=2"]}
 
 
 @pytest.mark.slow
