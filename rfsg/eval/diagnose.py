@@ -37,6 +37,8 @@ STUCK_RUN = 20
 """Consecutive blocked moves that make an episode "stuck"."""
 PROBE_STEPS = (1, 4, 12)
 OWN_STEPS = 30
+VIEW_MATCH_DEG = 30.0
+"""The heading error of the "at the goal view" steps (the default view-match STOP label)."""
 
 
 class PolicyAgent:
@@ -96,6 +98,8 @@ class EpisodeTrace:
     forward_run: list[int] = field(default_factory=list)
     """FORWARDs in a row just before this step."""
     blocked: list[bool] = field(default_factory=list)
+    heading_error: list[float] = field(default_factory=list)
+    """Degrees between the agent's heading and the goal view's."""
     success: bool = False
     spl: float = 0.0
     stopped: bool = False
@@ -121,6 +125,7 @@ def trace_episode(agent, env, episode) -> EpisodeTrace:
         t.in_view.append(sim.goal_in_view())
         t.forwards.append(forwards)
         t.forward_run.append(run)
+        t.heading_error.append(math.degrees(heading_error(sim.agent.dir, sim.episode.goal_dir)))
         if action == STOP:
             t.final_heading_error = math.degrees(heading_error(sim.agent.dir, sim.episode.goal_dir))
             t.final_in_view = t.in_view[-1]
@@ -256,6 +261,15 @@ def summarize(traces: list[EpisodeTrace], probes: list[dict], success_distance: 
                       "forward_where_expert_turns": _share(steps["actions"] == MOVE_FORWARD, turns)},
         "stuck": {"count": len(stuck), "episodes": stuck},
     }
+    heading = np.concatenate([t.heading_error for t in traces]) if all(t.heading_error for t in traces) else None
+    if heading is not None:  # the steps where a STOP would be a success that the camera can see
+        at_view = (steps["distance"] < success_distance) & (heading <= VIEW_MATCH_DEG)
+        figures["at_goal_view"] = {"steps": int(at_view.sum()),
+                                   "episodes": int(sum(any((np.array(t.distance) < success_distance)
+                                                           & (np.array(t.heading_error) <= VIEW_MATCH_DEG))
+                                                       for t in traces)),
+                                   "mean_p_stop": float(steps["p_stop"][at_view].mean()) if at_view.any() else math.nan,
+                                   "stopped": int(sum(a == STOP for a in steps["actions"][at_view]))}
     if probes:
         figures["goal_pose"] = {
             "episodes": len(probes),
@@ -331,6 +345,11 @@ def format_report(f: dict, title: str) -> str:
              f"not in view {ag['goal_not_in_view']:.2f}); FORWARD where the expert turns "
              f"{ag['forward_where_expert_turns']:.2f}",
              f"  stuck ({STUCK_RUN}+ blocked moves in a row): {f['stuck']['count']}"]
+    av = f.get("at_goal_view")
+    if av:
+        lines.append(f"  at the goal view (within the success distance, heading within {VIEW_MATCH_DEG:.0f} deg): "
+                     f"{av['episodes']}/{n} episodes, {av['steps']} steps, mean P(STOP) {av['mean_p_stop']:.3f}, "
+                     f"STOP taken {av['stopped']}")
     gp = f.get("goal_pose")
     if gp:
         fw = ", ".join(f"{k}: {v:.3f}" for k, v in gp["after_forwards"].items())

@@ -90,6 +90,8 @@ def test_aligned_expert_stops_on_what_it_sees():
     assert gp["after_own_steps_start_view"] == 0.0
     assert "counted" not in figures["verdict"]
     assert all(t.final_heading_error <= 15.0 + 1e-6 for t in traces)  # it STOPs facing the goal view's way
+    av = figures["at_goal_view"]  # ... and at the first step it stands at the goal view
+    assert av["stopped"] == av["episodes"] == len(traces) and av["steps"] >= av["stopped"]
 
 
 def test_cli_writes_the_figures(tmp_path, capsys):
