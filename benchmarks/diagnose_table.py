@@ -18,7 +18,7 @@ from pathlib import Path
 
 from rfsg.eval.diagnose import EpisodeTrace, summarize
 
-HEADER = ("| agent | episodes | SR | SPL | funnel: in view → ≤ 1 m → stopped | wrong STOPs (median m) | "
+HEADER = ("| agent | episodes | SR [95% CI] | SPL | funnel: in view → ≤ 1 m → stopped | wrong STOPs (median m) | "
           "STOPs after FORWARD | R² P(STOP): FORWARD count / in a row / distance | P(STOP) goal pose, 1 F / 12 F / 1 turn | "
           "P(STOP) after 30 steps: goal / start view | agreement: all / goal in view | stuck |\n"
           "|---|---|---|---|---|---|---|---|---|---|---|---|")
@@ -58,7 +58,9 @@ def row(label: str, f: dict) -> str:
     probe = (f"{gp['after_forwards']['1']:.3f} / {gp['after_forwards']['12']:.3f} / {gp['after_turns']['1']:.3f}"
              if gp else "–")
     own = f"{gp['after_own_steps_goal_view']:.3f} / {gp['after_own_steps_start_view']:.3f}" if gp else "–"
-    return (f"| {label} | {f['episodes']} | {f['sr']:.2f} | {f['spl']:.2f} | {fun['goal_seen']} → "
+    ci = f["sr_ci95"]
+    sr = f"{f['sr']:.2f}" + (f" [{ci[0]:.2f}, {ci[1]:.2f}]" if ci else "")
+    return (f"| {label} | {f['episodes']} | {sr} | {f['spl']:.2f} | {fun['goal_seen']} → "
             f"{fun['within_success_distance']} → {fun['stopped_there']} | {ws['count']} ({ws['median_distance']:.1f}) | "
             f"{f['stops']['after_forward']}/{f['stops']['count']} | {r2['forward_count']:.2f} / {r2['forward_run']:.2f} / "
             f"{r2['distance']:.2f} | {probe} | {own} | {ag['all']:.2f} / {ag['goal_in_view']:.2f} | {f['stuck']['count']} |")

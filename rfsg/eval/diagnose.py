@@ -32,6 +32,7 @@ import gymnasium as gym
 import numpy as np
 
 from rfsg.envs.task import MOVE_FORWARD, STOP, TURN_LEFT, TURN_RIGHT, heading_error
+from rfsg.eval.metrics import t_interval, wilson_interval
 
 STUCK_RUN = 20
 """Consecutive blocked moves that make an episode "stuck"."""
@@ -241,7 +242,9 @@ def summarize(traces: list[EpisodeTrace], probes: list[dict], success_distance: 
     figures = {
         "episodes": n,
         "sr": _mean([float(t.success) for t in traces]),
+        "sr_ci95": wilson_interval(int(sum(t.success for t in traces)), n),
         "spl": _mean([t.spl for t in traces]),
+        "spl_ci95": t_interval([t.spl for t in traces]),
         "mean_steps": _mean([len(t.actions) for t in traces]),
         "funnel": {"goal_seen": int(sum(seen)), "within_success_distance": int(sum(near)),
                    "stopped_there": int(sum(t.success for t in traces)),
@@ -332,7 +335,9 @@ def format_report(f: dict, title: str) -> str:
     """The figures as the text ``rfsg diagnose`` prints."""
     fun, ws, r2, ag, st = f["funnel"], f["wrong_stops"], f["p_stop_r2"], f["agreement"], f["stops"]
     n = f["episodes"]
-    lines = [title, f"  SR {f['sr']:.3f}  SPL {f['spl']:.3f}  mean steps {f['mean_steps']:.0f}  ({n} episodes)",
+    ci = f["sr_ci95"] or (math.nan, math.nan)
+    lines = [title, f"  SR {f['sr']:.3f} [{ci[0]:.3f}, {ci[1]:.3f}]  SPL {f['spl']:.3f}  mean steps "
+                    f"{f['mean_steps']:.0f}  ({n} episodes)",
              f"  funnel: goal in view {fun['goal_seen']}/{n} -> within the success distance "
              f"{fun['within_success_distance']} -> stopped there {fun['stopped_there']}; "
              f"never in view {fun['never_seen']} (successes {fun['never_seen_successes']})",
