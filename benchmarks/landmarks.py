@@ -46,8 +46,9 @@ def render(env, x, z, d):
     return rgb, px
 
 
-def retrieve(env, ep, goal_rgb, reach, rng) -> bool:
-    """One draw of the thumbnail check: is the goal's nearest neighbour within 1 m and 45 degrees?"""
+def retrieve(env, ep, goal_rgb, reach, rng) -> tuple[bool, float]:
+    """One draw of the thumbnail check: is the goal's nearest neighbour within 1 m and 45 degrees?
+    -> (that, the thumbnail distance to the nearest neighbour)."""
     gx, gz = ep.goal_xz
     g = thumb(goal_rgb)
     close = reach[np.hypot(reach[:, 0] - gx, reach[:, 1] - gz) <= 1.0]
@@ -56,10 +57,24 @@ def retrieve(env, ep, goal_rgb, reach, rng) -> bool:
     dist = [np.linalg.norm(thumb(render(env, x, z, d)[0]) - g) for x, z, d in poses]
     x, z, d = poses[int(np.argmin(dist))]
     err = abs((d - ep.goal_dir + math.pi) % (2 * math.pi) - math.pi)
-    return math.hypot(x - gx, z - gz) <= 1.0 and err <= math.pi / 4
+    return bool(math.hypot(x - gx, z - gz) <= 1.0 and err <= math.pi / 4), float(min(dist))
 
 
-def measure(version: str, frames: int, seed: int = 0, retrieval_every: int = 1, retrieval_draws: int = 3) -> dict:
+def retrieval_totals(ok: np.ndarray, blank: np.ndarray) -> dict:
+    """The retrieval rows of the table from the (goals, draws) outcomes ``ok`` of the goals tried and
+    ``blank`` (goals,), True where a goal view shows no object: totals over goals x draws, per draw,
+    and over the blank goals."""
+    ok, blank = np.asarray(ok, bool).reshape(len(blank), -1), np.asarray(blank, bool)
+    draws = ok.shape[1]
+    return {"retrieval": [int(ok.sum()), ok.size], "retrieval_by_draw": ok.sum(0).astype(int).tolist(),
+            "retrieval_goals": len(blank), "retrieval_no_object": [int(ok[blank].sum()), int(blank.sum()) * draws]}
+
+
+def measure(version: str, frames: int, seed: int = 0, retrieval_every: int = 1, retrieval_draws: int = 3,
+            goals: int | None = None) -> dict:
+    """The table's column for ``version`` (the first ``goals`` of the 150 test goals; None: all). Besides
+    the table's rows it keeps, per goal tried, each draw's outcome (``retrieval_outcomes``) and
+    nearest-neighbour thumbnail distance (``retrieval_nn_distance``)."""
     from rfsg.envs.episodes import episode_set_path, load_episodes, shipped_set_name
     from rfsg.envs.imagenav import ImageNavEnv
 
@@ -68,9 +83,9 @@ def measure(version: str, frames: int, seed: int = 0, retrieval_every: int = 1, 
     draws = [np.random.default_rng([seed, 1, k]) for k in range(retrieval_draws)]
     area = 128 * 128
     eps = [e for d in ("easy", "medium", "hard") for e in load_episodes(episode_set_path(shipped_set_name(version, "test", d)))]
+    eps = eps[:goals]
     counts, shares, informative, landmark = [], [], [], []
-    retrieved, retrieved_blank = np.zeros(retrieval_draws, int), np.zeros(retrieval_draws, int)
-    tried = tried_blank = 0
+    outcomes, nn_distance, blank = [], [], []
     for k, ep in enumerate(eps):
         env.reset(options={"episode": ep})
         scene, field = env.scene, env.distance_field
@@ -92,19 +107,17 @@ def measure(version: str, frames: int, seed: int = 0, retrieval_every: int = 1, 
             hits += bool(np.any((px >= 2) & shown))
         landmark.append(hits / frames)
         if k % retrieval_every == 0:  # thumbnail nearest neighbour
-            ok = np.array([retrieve(env, ep, goal_rgb, reach, r) for r in draws], int)
-            retrieved += ok
-            tried += 1
-            if not shown.any():
-                retrieved_blank += ok
-                tried_blank += 1
+            got = [retrieve(env, ep, goal_rgb, reach, r) for r in draws]
+            outcomes.append([ok for ok, _ in got])
+            nn_distance.append([d for _, d in got])
+            blank.append(not shown.any())
     env.close()
     return {"version": version, "goals": len(eps), "frames_per_goal": frames,
             "no_object": float(np.mean(np.array(counts) == 0)), "median_objects": float(np.median(counts)),
             "median_share": float(np.median(shares)), "informative": float(np.mean(informative)),
             "landmark_frames": float(np.mean(landmark)), "landmark_goals_none": float(np.mean(np.array(landmark) == 0)),
-            "retrieval": [int(retrieved.sum()), tried * retrieval_draws], "retrieval_by_draw": retrieved.tolist(),
-            "retrieval_goals": tried, "retrieval_no_object": [int(retrieved_blank.sum()), tried_blank * retrieval_draws]}
+            **retrieval_totals(np.array(outcomes, bool).reshape(len(blank), retrieval_draws), np.array(blank, bool)),
+            "retrieval_outcomes": outcomes, "retrieval_nn_distance": nn_distance}
 
 
 def table(rows: list[dict], meta: str) -> str:

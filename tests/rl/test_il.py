@@ -40,23 +40,43 @@ def test_inflection_weights_by_hand():
 
 
 def test_loss_by_hand():
-    logits = torch.tensor([[[2.0, 0.0, 0.0, 0.0]], [[0.0, 1.0, 0.0, 0.0]]], requires_grad=True)
-    out = {"logits": logits, "value": torch.tensor([[[1.0]], [[0.0]]]), "aux_losses": {"distill": torch.tensor(0.5)}}
-    batch = {"labels": {"expert_action": torch.tensor([[[0]], [[2]]])}, "masks": torch.tensor([[[0.0]], [[1.0]]]),
-             "returns": torch.tensor([[[3.0]], [[0.0]]])}
-    cfg = ILConfig(inflection_weight=2.0, label_smoothing=0.1, value_loss_coef=0.5)
-    total, parts = il_loss(out, batch, cfg)
+    # one env, 4 steps: expert STOP STOP LEFT LEFT, an episode start at t = 0. Inflections (weight 2) at
+    # t = 0 (the start) and t = 2 (the label changes); t = 1 and t = 3 weigh 1, so the weighted mean
+    # differs from the plain mean.
+    rows = [[2.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.5, 0.0, 3.0, 0.0], [0.0, 0.0, 0.0, 2.5]]
+    targets = [0, 0, 2, 2]
+    logits = torch.tensor(rows).view(4, 1, 4).requires_grad_()
+    out = {"logits": logits, "value": torch.tensor([1.0, 0.0, 2.0, 0.0]).view(4, 1, 1),
+           "aux_losses": {"distill": torch.tensor(0.5)}}
+    batch = {"labels": {"expert_action": torch.tensor(targets).view(4, 1, 1)},
+             "masks": torch.tensor([0.0, 1.0, 1.0, 1.0]).view(4, 1, 1),
+             "returns": torch.tensor([3.0, 0.0, 0.0, 1.0]).view(4, 1, 1)}
 
     def ce(row, target, ls=0.1):
         logp = F.log_softmax(torch.tensor(row), -1)
         return -((1 - ls) * logp[target] + ls * logp.mean()).item()
 
-    # step 0 starts an episode (weight 2), step 1 changes the label (weight 2): a plain mean here
-    expected_ce = (2 * ce([2.0, 0, 0, 0], 0) + 2 * ce([0, 1.0, 0, 0], 2)) / 4
-    assert parts["action_loss"].item() == pytest.approx(expected_ce, rel=1e-6)
-    assert parts["value_loss"].item() == pytest.approx(0.5 * (4.0 + 0.0) / 2)
-    assert total.item() == pytest.approx(expected_ce + 0.5 * 1.0 + 0.5, rel=1e-6)
-    assert parts["accuracy"].item() == 0.5
+    ces = [ce(r, t) for r, t in zip(rows, targets)]
+    weighted = (2 * ces[0] + ces[1] + 2 * ces[2] + ces[3]) / 6
+    plain = sum(ces) / 4
+    assert abs(weighted - plain) > 0.05  # the case tells the weighted mean from the plain one
+
+    def check(inflection_weight):
+        cfg = ILConfig(inflection_weight=inflection_weight, label_smoothing=0.1, value_loss_coef=0.5)
+        total, parts = il_loss(out, batch, cfg)
+        value = 0.5 * (4.0 + 0.0 + 4.0 + 1.0) / 4
+        ok = (parts["action_loss"].item() == pytest.approx(weighted, rel=1e-6)
+              and total.item() == pytest.approx(weighted + 0.5 * value + 0.5, rel=1e-6))
+        return ok, parts
+
+    ok, parts = check(2.0)
+    assert ok, parts
+    assert parts["value_loss"].item() == pytest.approx(0.5 * (4.0 + 0.0 + 4.0 + 1.0) / 4)
+    assert parts["accuracy"].item() == 0.5  # argmax 0, 1, 2, 3 against 0, 0, 2, 2
+    # negative control: the unweighted loss (inflection weights dropped) is the plain mean and fails
+    ok_unweighted, parts_unweighted = check(1.0)
+    assert parts_unweighted["action_loss"].item() == pytest.approx(plain, rel=1e-6)
+    assert not ok_unweighted
 
 
 def _trainer(tmp_path, *overrides):
