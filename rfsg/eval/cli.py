@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from rfsg.eval.demo import DEMO_CHECKPOINT
+from rfsg.eval.demo import DEMO_CHECKPOINTS
 
 
 def register(sub) -> None:
@@ -40,13 +40,16 @@ def register(sub) -> None:
 
     d = sub.add_parser(
         "demo", help="evaluate the shipped agent on a few test episodes; write a video and a map to outputs/demo",
-        description="Downloads nothing. Uses the checkpoint shipped in the repository; if there is none yet it "
-                    "runs the oracle and random reference agents instead and says so.",
+        description="Downloads nothing. Plays the agents shipped in the repository next to the oracle, the "
+                    "searching expert and the random agent on the same test episodes; if none is shipped it runs "
+                    "the reference agents only and says so.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     d.add_argument("--episodes", type=int, default=2, help="episodes per difficulty")
     d.add_argument("--num-envs", type=int, default=2)
     d.add_argument("--out", default="outputs/demo")
-    d.add_argument("--checkpoint", default=None, help=f"default: {DEMO_CHECKPOINT} inside the package")
+    d.add_argument("--checkpoint", action="append", default=None,
+                   help="a trained agent (repeat for several; the first gets the video). Default: the shipped "
+                        f"agents there are of {', '.join(DEMO_CHECKPOINTS)}")
     d.add_argument("--version", choices=("v0", "v1"), default=None,
                    help="benchmark (rfsg/ImageNav-v0 or -v1) and its shipped test episodes; default: the config's env.version")
     d.set_defaults(func=_demo)

@@ -14,19 +14,25 @@ from pathlib import Path
 
 import rfsg
 
-DEMO_CHECKPOINT = "rfsg/data/checkpoints/rfsg_il_64_v1.pt"
-"""The trained agent shipped in the repository (resolved inside the installed package)."""
+DEMO_CHECKPOINTS = ("rfsg/data/checkpoints/rfsg_il_64_v1.pt", "rfsg/data/checkpoints/film_pt_il_64_v1.pt")
+"""The trained agents shipped in the repository (resolved inside the installed package), RFSG first: the
+demo plays each one that is there, and records the video of the first."""
+DEMO_CHECKPOINT = DEMO_CHECKPOINTS[0]
 
 
-def shipped_checkpoint() -> Path:
-    """The shipped agent inside the installed package (``DEMO_CHECKPOINT``)."""
-    return Path(rfsg.__file__).resolve().parent.parent / DEMO_CHECKPOINT
+def shipped_checkpoint(path: str = DEMO_CHECKPOINT) -> Path:
+    """A shipped agent inside the installed package."""
+    return Path(rfsg.__file__).resolve().parent.parent / path
 
 
 def _row(name: str, s: dict) -> str:
     o = s["overall"]
     ci = lambda c: "" if c is None else f" [{100 * c[0]:5.1f}, {100 * c[1]:5.1f}]"  # noqa: E731
     return f"{name:<28}{o['n']:>4}   {100 * o['sr']:5.1f}{ci(o['sr_ci95'])}   {100 * o['spl']:5.1f}{ci(o['spl_ci95'])}"
+
+
+def _label(cfg, ckpt: Path) -> str:
+    return f"{'RFSG' if cfg.model.fusion == 'rfsg' else 'FiLM'} {ckpt.stem}"
 
 
 def run_demo(args) -> int:
@@ -36,46 +42,56 @@ def run_demo(args) -> int:
 
     t0 = time.time()
     out = Path(args.out)
-    ckpt = Path(args.checkpoint) if args.checkpoint else shipped_checkpoint()
-    policy = None
-    if ckpt.is_file():
-        policy, cfg = load_policy(ckpt, resolve_device("cpu"))
-        print(f"rfsg demo: trained agent {ckpt}")
+    paths = [Path(p) for p in args.checkpoint] if args.checkpoint else [shipped_checkpoint(p) for p in DEMO_CHECKPOINTS]
+    policies = [(p, *load_policy(p, resolve_device("cpu"))) for p in paths if p.is_file()]
+    for p, _, _ in policies:
+        print(f"rfsg demo: trained agent {p}")
+    if policies:
+        cfg = policies[0][2]
     else:
         cfg = Config()
-        print(f"rfsg demo: no trained checkpoint shipped yet ({ckpt} is absent).\n"
-              f"Showing the two reference agents instead: the oracle (shortest-path follower, the upper "
-              f"bound) and the random agent (the lower bound). These are not learned results.")
+        print(f"rfsg demo: no trained checkpoint shipped yet ({', '.join(map(str, paths))} absent).\n"
+              f"Showing the reference agents instead: the oracle (shortest-path follower, the upper "
+              f"bound), the searching expert and the random agent (the lower bound). These are not learned results.")
     if args.version:
         cfg = dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, version=args.version))
     cfg = dataclasses.replace(cfg, device="cpu", eval=dataclasses.replace(
         cfg.eval, split="test", difficulty="all", episodes=args.episodes, num_envs=args.num_envs,
         video=False, maps=False, max_videos=1))
-    agents = (["policy"] if policy is not None else []) + ["oracle", "random"]
-    shown = agents[0]
+    search_env = dataclasses.replace(cfg.env, expert="search", expert_stop_heading=max(cfg.env.expert_stop_heading,
+                                                                                        cfg.env.turn_angle / 2))
+    # (directory, label, agent kind, policy, checkpoint, config): the first one gets the video and the map
+    runs = [(f"policy{i}" if i else "policy", _label(c, p), "policy", pol, p,
+             dataclasses.replace(cfg, model=c.model, env=dataclasses.replace(cfg.env, **{
+                 k: getattr(c.env, k) for k in ("resolution", "num_actions", "detections")})))
+            for i, (p, pol, c) in enumerate(policies)]
+    runs += [("oracle", "oracle (upper bound)", "oracle", None, None, cfg),
+             ("search", "searching expert", "oracle", None, None, dataclasses.replace(cfg, env=search_env)),
+             ("random", "random (lower bound)", "random", None, None, cfg)]
+    shown = runs[0][0]
     episodes = select_episodes(cfg)
-    summaries = {}
-    envs = make_eval_envs(cfg, episodes)
+    summaries, envs = {}, {}
     try:
-        for name in agents:
-            c = dataclasses.replace(cfg, eval=dataclasses.replace(cfg.eval, agent=name, video=name == shown,
-                                                                  maps=name == shown))
-            summaries[name], _ = evaluate(c, policy if name == "policy" else None,
-                                          checkpoint=str(ckpt) if name == "policy" else None,
-                                          out=str(out / name), quiet=name != shown, envs=envs,
-                                          episodes=episodes)
+        for name, _, kind, policy, ckpt, c in runs:
+            key = (c.env.resolution, c.env.num_actions, c.env.detections, c.env.expert)
+            if key not in envs:
+                envs[key] = make_eval_envs(c, episodes)
+            c = dataclasses.replace(c, eval=dataclasses.replace(cfg.eval, agent=kind, video=name == shown,
+                                                                maps=name == shown))
+            summaries[name], _ = evaluate(c, policy, checkpoint=str(ckpt) if ckpt else None, out=str(out / name),
+                                          quiet=name != shown, envs=envs[key], episodes=episodes)
     finally:
-        envs.close()
+        for e in envs.values():
+            e.close()
     print(f"\nsame {len(episodes)} test episodes, all agents (SR and SPL in %, 95% CI):")
     print(f"{'agent':<28}{'n':>4}   {'SR':<19}   {'SPL':<19}")
-    labels = {"policy": "RFSG policy (checkpoint)", "oracle": "oracle (upper bound)", "random": "random (lower bound)"}
-    for name in agents:
-        print(_row(labels[name], summaries[name]))
+    for name, label, *_ in runs:
+        print(_row(label, summaries[name]))
     videos = sorted((out / shown / "videos").glob("*"))
     if videos:
         shutil.copy(videos[0], out / f"video{videos[0].suffix}")
     shutil.copy(out / shown / "maps.png", out / "maps.png")
-    print(f"\nwrote {out / ('video' + (videos[0].suffix if videos else ''))} ({shown}, episode "
+    print(f"\nwrote {out / ('video' + (videos[0].suffix if videos else ''))} ({runs[0][1]}, episode "
           f"{videos[0].stem if videos else '-'}), {out / 'maps.png'}, and per-agent CSV/JSON under {out}/<agent>/ "
           f"in {time.time() - t0:.0f} s")
     return 0

@@ -130,10 +130,23 @@ def test_eval_cli_writes_table_csv_json_video_maps(tmp_path, capsys):
 def test_demo_with_a_checkpoint_writes_video_and_map(tmp_path, capsys, random_checkpoint):
     from rfsg.cli import main
 
-    assert main(["demo", "--episodes", "1", "--out", str(tmp_path), "--checkpoint", str(random_checkpoint)]) == 0
+    assert main(["demo", "--episodes", "1", "--out", str(tmp_path), "--checkpoint", str(random_checkpoint),
+                 "--checkpoint", str(random_checkpoint)]) == 0
     printed = capsys.readouterr().out
     assert "no trained checkpoint" not in printed
-    for row in ("RFSG policy (checkpoint)", "oracle (upper bound)", "random (lower bound)"):
-        assert row in printed
+    name = random_checkpoint.stem
+    table = printed.split("all agents")[1]
+    for row in ("oracle (upper bound)", "searching expert", "random (lower bound)"):
+        assert row in table
+    rows = [ln for ln in table.splitlines() if ln.startswith(("RFSG ", "FiLM "))]
+    assert len(rows) == 2 and all(name in r for r in rows)  # both checkpoints have a row
     assert (tmp_path / "video.mp4").is_file() and (tmp_path / "maps.png").is_file()
-    assert json.loads((tmp_path / "policy" / "summary.json").read_text())["overall"]["n"] == 3
+    # the trained agent, not a reference agent, drives the video and the map
+    assert list((tmp_path / "policy" / "videos").glob("*.mp4")) and (tmp_path / "policy" / "maps.png").is_file()
+    for other in ("policy1", "oracle", "search", "random"):
+        assert not (tmp_path / other / "videos").exists()
+    assert (tmp_path / "video.mp4").read_bytes() == next((tmp_path / "policy" / "videos").glob("*.mp4")).read_bytes()
+    for agent in ("policy", "policy1", "oracle", "search", "random"):
+        assert json.loads((tmp_path / agent / "summary.json").read_text())["overall"]["n"] == 3
+    search, oracle = (json.loads((tmp_path / a / "summary.json").read_text())["overall"] for a in ("search", "oracle"))
+    assert search["mean_steps"] > oracle["mean_steps"]  # it searches (the fixture's step limit is short)
