@@ -6,7 +6,7 @@ NAME=RUN_DIR`` it evaluates the checkpoints of existing runs. Evaluation is incr
 checkpoint already in the CSV is not evaluated again, so the script can follow a run in progress.
 
 Each checkpoint is evaluated by ``rfsg eval`` (greedy, one env) on the shipped ``--split`` episodes
-of ``--difficulty`` with ``--max-steps``. Output in ``--out``: ``curve.csv`` (one row per run and
+of ``--difficulty`` (the first ``--episodes`` of them, default all) with ``--max-steps``. Output in ``--out``: ``curve.csv`` (one row per run and
 checkpoint: frames, wall clock, SR and SPL with their 95% intervals), ``curve.json`` and ``curve.png``.
 
 usage:
@@ -61,7 +61,7 @@ def evaluate(ckpt: Path, args) -> dict:
         out = Path(tmp) / "summary.json"
         cmd = [sys.executable, "-m", "rfsg", "eval", "--checkpoint", str(ckpt), "--split", args.split,
                "--difficulty", args.difficulty, "--num-envs", "1", "--json", str(out), "--out", tmp,
-               f"eval.max_steps={args.max_steps}"]
+               f"eval.max_steps={args.max_steps}"] + (["--episodes", str(args.episodes)] if args.episodes else [])
         subprocess.run(cmd, check=True, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         summary = json.loads(out.read_text())
     row = summary["overall"]
@@ -106,7 +106,8 @@ def plot(rows: list[dict], path: Path, title: str) -> None:
 
 
 def markdown(rows: list[dict], args) -> str:
-    lines = [f"{args.split} {args.difficulty}, greedy, {args.max_steps}-step limit, 95% CIs "
+    first = f" (first {args.episodes} episodes)" if getattr(args, "episodes", None) else ""
+    lines = [f"{args.split} {args.difficulty}{first}, greedy, {args.max_steps}-step limit, 95% CIs "
              f"(written by benchmarks/learning_curve.py)", "",
              "| run | frames | wall clock | SR | SPL |", "|---|---|---|---|---|"]
     for r in sorted(rows, key=lambda r: (r["run"], r["frames"])):
@@ -125,6 +126,7 @@ def main(argv=None) -> int:
     p.add_argument("--split", default="val")
     p.add_argument("--difficulty", default="easy")
     p.add_argument("--max-steps", type=int, default=500)
+    p.add_argument("--episodes", type=int, default=None, help="the first N episodes of the difficulty (default all)")
     p.add_argument("--out", default="outputs/learning_curve")
     p.add_argument("--docs", action="append", default=[], metavar="PAGE",
                    help="also write the table into this page's <!-- learning_curve:SNIPPET --> block")

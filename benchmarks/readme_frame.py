@@ -4,7 +4,10 @@ wrote (observation, goal image, detections, scene-graph adjacency, top-down map 
 usage: python benchmarks/readme_frame.py outputs/demo/video.mp4 --at 0.5 --out docs/images/overview.png
 
 The frame is taken ``--at`` of the way through the episode's frames; a video repeats its last frame,
-so ``--at`` counts over the distinct frames only.
+so ``--at`` counts over the distinct frames only. An MP4 does not decode a held frame exactly (x264
+leaves up to a few grey levels of noise on the copies, where two steps of an episode differ by more
+than 200 somewhere: the step counter and the map change), so frames within ``REPEAT_TOLERANCE`` of the
+previous one count as repeats.
 """
 
 from __future__ import annotations
@@ -19,9 +22,17 @@ from PIL import Image
 from rfsg.eval.video import read_video
 
 
-def distinct(frames: np.ndarray) -> np.ndarray:
-    """Consecutive repeats dropped (a held last frame, a GIF merge)."""
-    keep = [0] + [i for i in range(1, len(frames)) if not np.array_equal(frames[i], frames[i - 1])]
+REPEAT_TOLERANCE = 16
+"""Largest per-pixel difference (grey levels) between a frame and the previous one that still counts as
+a repeat: MP4 copies of a held frame differ by at most 3 (measured on oracle episodes)."""
+
+
+def distinct(frames: np.ndarray, tolerance: int = REPEAT_TOLERANCE) -> np.ndarray:
+    """Consecutive repeats dropped (a held last frame, a GIF merge), up to ``tolerance`` of codec noise."""
+    keep = [0]
+    for i in range(1, len(frames)):
+        if np.abs(frames[i].astype(np.int16) - frames[keep[-1]].astype(np.int16)).max() > tolerance:
+            keep.append(i)
     return frames[keep]
 
 
