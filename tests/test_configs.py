@@ -1,0 +1,39 @@
+"""Every shipped config file loads and validates, and its base chain resolves: a typo in a key or a
+value fails here rather than hours into a run."""
+
+from pathlib import Path
+
+import pytest
+
+from rfsg.config import load_config
+
+ROOT = Path(__file__).resolve().parents[1] / "configs"
+CONFIGS = sorted(ROOT.rglob("*.yaml"))
+
+
+def test_configs_are_found():
+    assert len(CONFIGS) > 30
+
+
+@pytest.mark.parametrize("path", CONFIGS, ids=lambda p: str(p.relative_to(ROOT)))
+def test_config_loads(path):
+    cfg = load_config(str(path), [])
+    assert cfg.env.version in ("v0", "v1")
+
+
+def test_grounded_arms_differ_only_where_they_say():
+    from rfsg.config import config_to_dict
+
+    root = ROOT / "il" / "grounded"
+
+    def flat(name):
+        out = {}
+        for section, values in config_to_dict(load_config(str(root / f"{name}.yaml"), [])).items():
+            for k, v in (values.items() if isinstance(values, dict) else [("", values)]):
+                out[f"{section}.{k}"] = v
+        return out
+
+    today, visible, switch = flat("today"), flat("visible_stop"), flat("stop_switch")
+    diff = lambda a, b: sorted(k for k in a if a[k] != b[k] and k != "train.run_dir")  # noqa: E731
+    assert diff(today, visible) == ["env.expert_stop_heading", "env.near_start_fraction", "env.stop_label_angle"]
+    assert diff(visible, switch) == ["model.stop_switch"]
