@@ -16,8 +16,11 @@ The named episodes are those that ``real`` solves and neither goal-blind variant
 variant on the named episodes and on all candidates, ``real``'s exact actions on each named episode,
 and the largest change of its logits when the goal is swapped along its own path.
 
+``--write`` also writes the summary line of the model card (``NAME.md``, between ``<!-- checkpoint_guard -->``
+and ``<!-- /checkpoint_guard -->``); ``--card`` rewrites only that line, from the guard file already there.
+
 usage: python benchmarks/checkpoint_guard.py rfsg/data/checkpoints/film_pt_il_64_v1.pt [--candidates 50]
-       [--sets test_easy val_easy] [--named 4] [--floor 0.75] [--write]
+       [--sets test_easy val_easy] [--named 4] [--floor 0.75] [--write | --card]
 """
 
 from __future__ import annotations
@@ -173,6 +176,43 @@ def goal_effect(policy, cfg, ep, actions, decoy_goal, blind=None) -> dict:
             "greedy_actions_changed": int((own.argmax(-1) != swapped.argmax(-1)).sum())}
 
 
+CARD_START, CARD_END = "<!-- checkpoint_guard -->", "<!-- /checkpoint_guard -->"
+
+
+def card_text(guard: dict) -> str:
+    """The model card's line about the guard, from the guard file."""
+    m, named = guard["measured"], guard["named"]
+    on = m["sr_on_named"]
+    k, solved, cands = len(named), len(m["solved"]), m["candidates"]
+    changes = [e["max_abs_logit_change"] for e in m["goal_swap_along_own_path"].values()]
+    sets = re.search(r"--sets (.+?) --candidates (\d+)", guard["written_by"])
+    cands = f"{cands} candidates (the first {sets[2]} of {', '.join(sets[1].split())})"
+    if not guard["goal_blind"]:
+        return (f"the {k} episodes among its {solved} greedy successes in {cands} that neither goal-blind "
+                f"variant solves (the policy shown a constant grey goal, or another apartment's goal) are named; "
+                f"tests/test_shipped_checkpoints.py checks greedy SR >= {guard['sr_floor']:g} on them (measured "
+                f"{on['real']:.2f}; goal-constant {on['goal_constant']:.2f} and random {on['random']:.2f}, both run in the "
+                f"test too; goal-swapped {on['goal_swapped']:.2f}), that another apartment's goal "
+                f"changes its logits (by {min(changes):.2f}-{max(changes):.2f} on the {k}), and its exact actions")
+    traces = {tuple(n["actions"]) for n in named}
+    same = f", with the same {len(named[0]['actions'])} actions in each" if len(traces) == 1 and k > 1 else ""
+    ids = ", ".join(n["episode_id"] for n in named)
+    return (f"it solves {solved} of {cands}: {ids}; and so do its goal-blind variants (SR there: "
+            f"goal-constant {on['goal_constant']:.2f}, goal-swapped {on['goal_swapped']:.2f}){same}; another "
+            f"apartment's goal changes its logits by at most {max(changes):.1e}. **It does not use its goal.** "
+            f"tests/test_shipped_checkpoints.py checks SR >= {guard['sr_floor']:g} there (random "
+            f"{on['random']:.2f}) and the exact actions; its two goal checks are strict expected failures "
+            f"(goal_blind in the guard)")
+
+
+def write_card(ckpt: Path, guard: dict) -> Path:
+    from rfsg.bench.docs import write_block
+
+    card = ckpt.with_suffix(".md")
+    write_block(card, CARD_START, CARD_END, card_text(guard))
+    return card
+
+
 def dump(guard: dict) -> str:
     """The guard as JSON, one line per list of numbers (the action traces)."""
     text = json.dumps(guard, indent=1)
@@ -187,11 +227,15 @@ def main(argv=None) -> int:
     p.add_argument("--candidates", type=int, default=50, help="first N episodes of each set")
     p.add_argument("--named", type=int, default=4)
     p.add_argument("--floor", type=float, default=0.75)
-    p.add_argument("--write", action="store_true", help="write NAME.guard.json beside the checkpoint")
+    p.add_argument("--write", action="store_true", help="write NAME.guard.json beside the checkpoint, and the card's line")
+    p.add_argument("--card", action="store_true", help="only the card's line, from the NAME.guard.json there")
     args = p.parse_args(argv)
+    ckpt = Path(args.checkpoint)
+    if args.card:
+        print(f"wrote {write_card(ckpt, json.loads(ckpt.with_suffix('.guard.json').read_text()))}")
+        return 0
     torch.set_num_threads(1)
     t0 = time.time()
-    ckpt = Path(args.checkpoint)
     policy, cfg = load(ckpt)
     decoy = episode(*DECOY)
     decoy_goal = goal_of(cfg, decoy)
@@ -243,7 +287,7 @@ def main(argv=None) -> int:
     if args.write:
         out = ckpt.with_suffix(".guard.json")
         out.write_text(dump(guard))
-        print(f"wrote {out}")
+        print(f"wrote {out} and {write_card(ckpt, guard)}")
     return 0
 
 

@@ -190,3 +190,14 @@ def test_card_budget_is_the_files_own(path):
     # negative control: the figure docs/results.md quoted before (2,515 s) against the card's 2,586 s
     stale = f"{start}102,400 frames (200 updates) in 2,515 s, 41 frames/s{end}"
     assert not blocks_agree(stale)
+
+
+@pytest.mark.parametrize("path", CHECKPOINTS, ids=lambda p: p.name)
+def test_card_line_is_the_guards(path):
+    """The card's guard line is benchmarks/checkpoint_guard.py's text of the guard file beside it."""
+    guard = guard_of(path)
+    card = path.with_suffix(".md").read_text()
+    line = card.split(guard_tools.CARD_START, 1)[1].split(guard_tools.CARD_END, 1)[0]
+    assert line == guard_tools.card_text(guard), "run python benchmarks/checkpoint_guard.py PATH --card"
+    # negative control: a guard with another floor gives another line
+    assert guard_tools.card_text(dict(guard, sr_floor=guard["sr_floor"] / 2)) != line
