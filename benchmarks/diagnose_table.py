@@ -16,10 +16,10 @@ import json
 import math
 from pathlib import Path
 
-from rfsg.eval.diagnose import EpisodeTrace, summarize
+from rfsg.eval.diagnose import EpisodeTrace, summarize, verdict
 
 HEADER = ("| agent | episodes | SR [95% CI] | SPL | funnel: in view → ≤ 1 m → stopped | wrong STOPs (median m) | "
-          "STOPs after FORWARD | R² P(STOP): FORWARD count / in a row / distance | P(STOP) goal pose, 1 F / 12 F / 1 turn | "
+          "STOPs after FORWARD | R² P(STOP): FORWARD count / FORWARDs in a row / turns in a row / distance | P(STOP) goal pose, 1 F / 12 F / 1 turn | "
           "P(STOP) after 30 steps: goal / start view | agreement: all / goal in view | stuck |\n"
           "|---|---|---|---|---|---|---|---|---|---|---|---|")
 
@@ -29,7 +29,8 @@ def pooled(paths: list[str]) -> dict:
     traces, probes, success_distance = [], [], None
     for p in paths:
         data = json.loads(Path(p).read_text())
-        traces += [EpisodeTrace(**t) for t in data["episodes"]]
+        known = EpisodeTrace.__dataclass_fields__  # files of older versions may hold derived fields too
+        traces += [EpisodeTrace(**{k: v for k, v in t.items() if k in known}) for t in data["episodes"]]
         gp = data["figures"].get("goal_pose")
         if gp:
             probes.append(gp)
@@ -50,6 +51,7 @@ def pooled(paths: list[str]) -> dict:
             "after_own_steps_goal_view": avg(lambda g: g["after_own_steps_goal_view"]),
             "after_own_steps_start_view": avg(lambda g: g["after_own_steps_start_view"]),
         }
+        figures["verdict"] = verdict(figures)
     return figures
 
 
@@ -63,7 +65,7 @@ def row(label: str, f: dict) -> str:
     return (f"| {label} | {f['episodes']} | {sr} | {f['spl']:.2f} | {fun['goal_seen']} → "
             f"{fun['within_success_distance']} → {fun['stopped_there']} | {ws['count']} ({ws['median_distance']:.1f}) | "
             f"{f['stops']['after_forward']}/{f['stops']['count']} | {r2['forward_count']:.2f} / {r2['forward_run']:.2f} / "
-            f"{r2['distance']:.2f} | {probe} | {own} | {ag['all']:.2f} / {ag['goal_in_view']:.2f} | {f['stuck']['count']} |")
+            f"{r2['turn_run']:.2f} / {r2['distance']:.2f} | {probe} | {own} | {ag['all']:.2f} / {ag['goal_in_view']:.2f} | {f['stuck']['count']} |")
 
 
 def table(rows: list[tuple[str, list[str]]]) -> tuple[str, list[tuple[str, dict]]]:

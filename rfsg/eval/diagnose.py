@@ -7,8 +7,9 @@ the goal position is in view (rfsg.envs.visibility) and whether a move was block
 - **funnel**: episodes in which the goal was ever in view, ever within the success distance, and
   that stopped there (SR);
 - **wrong STOPs**: how many, how far from the goal, with the goal in view or not, heading error;
-- **what P(STOP) follows**: R² of P(STOP) on the number of FORWARDs so far in the episode and on
-  the number of FORWARDs in a row, against its R² on the distance to the goal. An agent that sees the goal depends on the distance; one that
+- **what P(STOP) follows**: R² of P(STOP) on the number of FORWARDs so far in the episode, on the
+  FORWARDs in a row and on the turns in a row (``press_counts``), against its R² on the distance to
+  the goal. An agent that sees the goal depends on the distance; one that
   counts presses on the FORWARD count (issue 22);
 - **goal-pose probes** on the first ``probe_episodes``: P(STOP) on the goal pose, where the frame is
   the goal image, after k FORWARDs onto it and after k in-place turns onto it (fresh state), and
@@ -38,6 +39,8 @@ STUCK_RUN = 20
 """Consecutive blocked moves that make an episode "stuck"."""
 PROBE_STEPS = (1, 4, 12)
 OWN_STEPS = 30
+COUNT_RISE = 0.2
+"""A rise of P(STOP) on the goal pose from 1 to 12 presses beyond this reads as counting (verdict)."""
 VIEW_MATCH_DEG = 30.0
 """The heading error of the "at the goal view" steps (the default view-match STOP label)."""
 
@@ -94,10 +97,6 @@ class EpisodeTrace:
     expert: list[int] = field(default_factory=list)
     distance: list[float] = field(default_factory=list)
     in_view: list[bool] = field(default_factory=list)
-    forwards: list[int] = field(default_factory=list)
-    """FORWARDs taken before this step, in this episode."""
-    forward_run: list[int] = field(default_factory=list)
-    """FORWARDs in a row just before this step."""
     blocked: list[bool] = field(default_factory=list)
     heading_error: list[float] = field(default_factory=list)
     """Degrees between the agent's heading and the goal view's."""
@@ -115,7 +114,6 @@ def trace_episode(agent, env, episode) -> EpisodeTrace:
     obs, info = env.reset(options={"episode": episode})
     agent.reset()
     t = EpisodeTrace(episode.episode_id)
-    forwards = run = 0
     while True:
         p = agent.probs(obs, sim)
         action = int(np.argmax(p))
@@ -124,8 +122,6 @@ def trace_episode(agent, env, episode) -> EpisodeTrace:
         t.expert.append(int(info["expert_action"]))
         t.distance.append(sim.geodesic_distance())
         t.in_view.append(sim.goal_in_view())
-        t.forwards.append(forwards)
-        t.forward_run.append(run)
         t.heading_error.append(math.degrees(heading_error(sim.agent.dir, sim.episode.goal_dir)))
         if action == STOP:
             t.final_heading_error = math.degrees(heading_error(sim.agent.dir, sim.episode.goal_dir))
@@ -134,8 +130,6 @@ def trace_episode(agent, env, episode) -> EpisodeTrace:
         obs, _, terminated, truncated, info = env.step(action)
         agent.taken(action)
         t.blocked.append(sim._collisions > collisions)
-        forwards += action == MOVE_FORWARD
-        run = run + 1 if action == MOVE_FORWARD else 0
         if terminated or truncated:
             t.success, t.spl, t.stopped = bool(info["success"]), float(info["spl"]), bool(terminated)
             t.final_distance = sim.geodesic_distance()
@@ -199,6 +193,18 @@ def probe_episode(agent, env, episode) -> dict:
     return out
 
 
+def press_counts(actions) -> dict[str, np.ndarray]:
+    """For each step of an episode, counted before it: FORWARDs so far, FORWARDs in a row, turns in a row."""
+    out = {k: np.zeros(len(actions), np.int64) for k in ("forward_count", "forward_run", "turn_run")}
+    total = fwd = turn = 0
+    for i, a in enumerate(actions):
+        out["forward_count"][i], out["forward_run"][i], out["turn_run"][i] = total, fwd, turn
+        total += a == MOVE_FORWARD
+        fwd = fwd + 1 if a == MOVE_FORWARD else 0
+        turn = turn + 1 if a in (TURN_LEFT, TURN_RIGHT) else 0
+    return out
+
+
 def r_squared(x, y) -> float:
     """R² of the least-squares line of ``y`` on ``x`` (the squared Pearson correlation); nan if either is constant."""
     x, y = np.asarray(x, np.float64), np.asarray(y, np.float64)
@@ -233,7 +239,9 @@ def summarize(traces: list[EpisodeTrace], probes: list[dict], success_distance: 
     near = [min(t.distance + [t.final_distance]) < success_distance for t in traces]
     wrong = [t for t in traces if t.stopped and not t.success]
     steps = {k: np.concatenate([getattr(t, k) for t in traces]) for k in
-             ("p_stop", "actions", "expert", "distance", "in_view", "forwards", "forward_run")}
+             ("p_stop", "actions", "expert", "distance", "in_view")}
+    counts = [press_counts(t.actions) for t in traces]
+    steps.update({k: np.concatenate([c[k] for c in counts]) for k in counts[0]})
     stops = [(t.actions[i - 1] if i else -1) for t in traces for i, a in enumerate(t.actions) if a == STOP]
     turns = np.isin(steps["expert"], (TURN_LEFT, TURN_RIGHT))
     agree = steps["actions"] == steps["expert"]
@@ -256,8 +264,9 @@ def summarize(traces: list[EpisodeTrace], probes: list[dict], success_distance: 
                         "median_heading_error_deg": float(np.median([t.final_heading_error for t in wrong]))
                         if wrong else math.nan},
         "stops": {"count": len(stops), "after_forward": int(sum(a == MOVE_FORWARD for a in stops))},
-        "p_stop_r2": {"forward_count": r_squared(steps["forwards"], steps["p_stop"]),
+        "p_stop_r2": {"forward_count": r_squared(steps["forward_count"], steps["p_stop"]),
                       "forward_run": r_squared(steps["forward_run"], steps["p_stop"]),
+                      "turn_run": r_squared(steps["turn_run"], steps["p_stop"]),
                       "distance": r_squared(steps["distance"], steps["p_stop"])},
         "agreement": {"all": _share(agree), "goal_in_view": _share(agree, in_view),
                       "goal_not_in_view": _share(agree, ~in_view),
@@ -289,13 +298,19 @@ def summarize(traces: list[EpisodeTrace], probes: list[dict], success_distance: 
 def verdict(f: dict) -> str:
     """One line: the first failure that explains the SR, in the order of the funnel."""
     r2 = f["p_stop_r2"]
-    r2f = max((v for v in (r2["forward_count"], r2["forward_run"]) if not math.isnan(v)), default=math.nan)
+    r2f = max((v for v in (r2["forward_count"], r2["forward_run"], r2["turn_run"]) if not math.isnan(v)),
+              default=math.nan)
     r2d = r2["distance"]
     fun, n = f["funnel"], f["episodes"]
     parts = [f"SR {f['sr']:.2f}"]
     if not math.isnan(r2f) and r2f > 0.3 and (math.isnan(r2d) or r2f > r2d):
-        parts.append(f"STOP is counted, not seen (R² {r2f:.2f} on FORWARD presses vs {r2d:.2f} on the distance)")
+        parts.append(f"STOP is counted, not seen (R² {r2f:.2f} on a press count vs {r2d:.2f} on the distance)")
     gp = f.get("goal_pose")
+    for kind in ("forwards", "turns") if gp else ():  # on the goal view, P(STOP) should not grow with presses
+        a, z = gp[f"after_{kind}"]["1"], gp[f"after_{kind}"]["12"]
+        if not (math.isnan(a) or math.isnan(z)) and z - a > COUNT_RISE:
+            parts.append(f"STOP is counted, not seen (on the goal pose P(STOP) {a:.3f} after 1 {kind[:-1]}, "
+                         f"{z:.3f} after 12)")
     if gp and not math.isnan(gp["after_forwards"]["1"]) and gp["after_forwards"]["1"] < 0.5:
         parts.append(f"does not stop on the goal view (P(STOP) {gp['after_forwards']['1']:.3f} after one FORWARD)")
     if n and f["wrong_stops"]["count"] > 0.3 * n:
@@ -345,7 +360,7 @@ def format_report(f: dict, title: str) -> str:
              f"{ws['goal_in_view']}, median heading error {ws['median_heading_error_deg']:.0f} deg",
              f"  STOPs right after a FORWARD: {st['after_forward']}/{st['count']}",
              f"  R² of P(STOP): on the FORWARD count {r2['forward_count']:.3f}, on the FORWARDs in a row "
-             f"{r2['forward_run']:.3f}, on the distance {r2['distance']:.3f}",
+             f"{r2['forward_run']:.3f}, on the turns in a row {r2['turn_run']:.3f}, on the distance {r2['distance']:.3f}",
              f"  agreement with the expert on its own states {ag['all']:.2f} (goal in view {ag['goal_in_view']:.2f}, "
              f"not in view {ag['goal_not_in_view']:.2f}); FORWARD where the expert turns "
              f"{ag['forward_where_expert_turns']:.2f}",

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from rfsg.envs.task import MOVE_FORWARD, STOP, TURN_LEFT
-from rfsg.eval.diagnose import EpisodeTrace, ExpertAgent, diagnose, r_squared, summarize
+from rfsg.envs.task import MOVE_FORWARD, STOP, TURN_LEFT, TURN_RIGHT
+from rfsg.eval.diagnose import EpisodeTrace, ExpertAgent, diagnose, press_counts, r_squared, summarize
 
 
 class CountingAgent:
@@ -50,10 +50,10 @@ def test_r_squared_by_hand():
 
 def test_summary_of_hand_made_traces():
     a = EpisodeTrace("a", p_stop=[0.1, 0.2, 0.9], actions=[MOVE_FORWARD, MOVE_FORWARD, STOP], expert=[1, 2, 0],
-                     distance=[3.0, 2.0, 0.5], in_view=[False, True, True], forwards=[0, 1, 2],
+                     distance=[3.0, 2.0, 0.5], in_view=[False, True, True],
                      blocked=[False, False, False], success=True, spl=0.8, stopped=True, final_distance=0.5)
     b = EpisodeTrace("b", p_stop=[0.0, 0.6], actions=[TURN_LEFT, STOP], expert=[1, 1], distance=[4.0, 4.0],
-                     in_view=[False, False], forwards=[0, 0], blocked=[False, False], success=False, spl=0.0,
+                     in_view=[False, False], blocked=[False, False], success=False, spl=0.0,
                      stopped=True, final_distance=4.0, final_heading_error=90.0, final_in_view=False)
     f = summarize([a, b], [], 1.0)
     assert f["sr"] == 0.5 and f["spl"] == pytest.approx(0.4)
@@ -68,6 +68,14 @@ def test_summary_of_hand_made_traces():
     ps = [0.1, 0.2, 0.9, 0.0, 0.6]
     assert f["p_stop_r2"]["forward_count"] == pytest.approx(r_squared([0, 1, 2, 0, 0], ps))
     assert f["p_stop_r2"]["distance"] == pytest.approx(r_squared([3, 2, 0.5, 4, 4], ps))
+    assert f["p_stop_r2"]["turn_run"] == pytest.approx(r_squared([0, 0, 0, 0, 1], ps))
+
+
+def test_press_counts_by_hand():
+    c = press_counts([MOVE_FORWARD, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT, MOVE_FORWARD, STOP])
+    assert c["forward_count"].tolist() == [0, 1, 2, 2, 2, 3]
+    assert c["forward_run"].tolist() == [0, 1, 2, 0, 0, 1]
+    assert c["turn_run"].tolist() == [0, 0, 0, 1, 2, 0]
 
 
 def test_counting_agent_is_caught():
@@ -78,7 +86,7 @@ def test_counting_agent_is_caught():
     gp = figures["goal_pose"]
     assert gp["after_forwards"]["1"] == pytest.approx(0.05) and gp["after_forwards"]["12"] == pytest.approx(0.6)
     assert gp["after_turns"]["12"] == 0.0  # turning does not count
-    assert "counted, not seen" in figures["verdict"]
+    assert "counted, not seen" in figures["verdict"] and "0.600 after 12" in figures["verdict"]
 
 
 def test_aligned_expert_stops_on_what_it_sees():

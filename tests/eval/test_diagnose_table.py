@@ -22,7 +22,7 @@ def _trace(i, success):
     n = 3 + i
     return EpisodeTrace(f"e{i}", p_stop=[0.1 * k for k in range(n)], actions=[MOVE_FORWARD] * (n - 1) + [STOP],
                         expert=[MOVE_FORWARD] * (n - 2) + [TURN_LEFT, STOP], distance=[3.0 - 0.2 * k for k in range(n)],
-                        in_view=[k > 0 for k in range(n)], forwards=list(range(n)), forward_run=list(range(n)),
+                        in_view=[k > 0 for k in range(n)],
                         blocked=[False] * n, success=success, spl=0.5 * success, stopped=True,
                         final_distance=0.5 if success else 2.0)
 
