@@ -224,6 +224,17 @@ def _share(mask, of=None) -> float:
     return float(mask[of].mean()) if of.any() else math.nan
 
 
+def _auc(score: np.ndarray, positive: np.ndarray) -> float:
+    """ROC-AUC of ``score`` for the ``positive`` steps (nan without both kinds): does P(STOP) tell the
+    steps within the success distance from the others."""
+    from rfsg.detect.encoder_eval import roc_auc
+
+    positive = np.asarray(positive, bool)
+    if positive.all() or not positive.any():
+        return math.nan
+    return float(roc_auc(score[positive], score[~positive]))
+
+
 def _longest_run(flags) -> int:
     best = run = 0
     for f in flags:
@@ -264,6 +275,8 @@ def summarize(traces: list[EpisodeTrace], probes: list[dict], success_distance: 
                         "median_heading_error_deg": float(np.median([t.final_heading_error for t in wrong]))
                         if wrong else math.nan},
         "stops": {"count": len(stops), "after_forward": int(sum(a == MOVE_FORWARD for a in stops))},
+        "step_limit": int(sum(not t.stopped for t in traces)),
+        "p_stop_auc_near": _auc(steps["p_stop"], steps["distance"] < success_distance),
         "p_stop_r2": {"forward_count": r_squared(steps["forward_count"], steps["p_stop"]),
                       "forward_run": r_squared(steps["forward_run"], steps["p_stop"]),
                       "turn_run": r_squared(steps["turn_run"], steps["p_stop"]),
@@ -358,7 +371,8 @@ def format_report(f: dict, title: str) -> str:
              f"never in view {fun['never_seen']} (successes {fun['never_seen_successes']})",
              f"  wrong STOPs {ws['count']}: median {ws['median_distance']:.2f} m from the goal, goal in view at "
              f"{ws['goal_in_view']}, median heading error {ws['median_heading_error_deg']:.0f} deg",
-             f"  STOPs right after a FORWARD: {st['after_forward']}/{st['count']}",
+             f"  STOPs right after a FORWARD: {st['after_forward']}/{st['count']}; episodes at the step limit "
+             f"{f['step_limit']}; ROC-AUC of P(STOP) for 'within the success distance' {f['p_stop_auc_near']:.2f}",
              f"  R² of P(STOP): on the FORWARD count {r2['forward_count']:.3f}, on the FORWARDs in a row "
              f"{r2['forward_run']:.3f}, on the turns in a row {r2['turn_run']:.3f}, on the distance {r2['distance']:.3f}",
              f"  agreement with the expert on its own states {ag['all']:.2f} (goal in view {ag['goal_in_view']:.2f}, "

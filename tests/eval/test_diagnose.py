@@ -60,7 +60,9 @@ def test_summary_of_hand_made_traces():
     assert f["funnel"] == {"goal_seen": 1, "within_success_distance": 1, "stopped_there": 1,
                            "never_seen_successes": 0, "never_seen": 1}
     assert f["wrong_stops"]["count"] == 1 and f["wrong_stops"]["median_distance"] == 4.0
-    assert f["stops"] == {"count": 2, "after_forward": 1}
+    assert f["stops"] == {"count": 2, "after_forward": 1} and f["step_limit"] == 0
+    # within 1 m: only a's last step (0.9), above every other step's P(STOP)
+    assert f["p_stop_auc_near"] == 1.0
     # a: FORWARD = FORWARD, FORWARD != LEFT, STOP = STOP; b: LEFT != FORWARD, STOP != FORWARD
     assert f["agreement"]["all"] == pytest.approx(2 / 5)
     assert f["agreement"]["goal_in_view"] == pytest.approx(1 / 2)

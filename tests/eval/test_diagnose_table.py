@@ -56,6 +56,6 @@ def test_pooled_rows_equal_one_summary(tmp_path, capsys):
     assert "old" not in text and text.startswith("x\n") and text.endswith("y\n")
     line = next(ln for ln in text.splitlines() if ln.startswith("| A |"))
     cells = [c.strip() for c in line.strip("|").split("|")]
-    assert cells[1] == "5" and cells[2].startswith("0.60 [0.") and cells[8].startswith("0.600 /")
+    assert cells[1] == "5" and cells[2].startswith("0.60 [0.") and cells[10].startswith("0.600 /")
     assert f"- **A**: {pooled['verdict']}" in text
     assert not math.isnan(pooled["p_stop_r2"]["forward_count"])
