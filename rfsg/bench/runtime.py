@@ -36,18 +36,26 @@ PARTS = ("node_encoding", "graph", "detection_sim", "detection_yolo")
 BACKENDS = ("reference", "fast", "onnx", "onnx_parallel", "compile", "bf16")
 
 
+ISA_FLAGS = ("avx2", "avx512f", "avx512_bf16", "amx_bf16", "amx_tile")
+"""The /proc/cpuinfo flags that change CPU timings here (bf16 autocast is fast only with AMX)."""
+
+
 def machine_description() -> dict:
+    """The machine a measurement ran on, read from it: CPU model, the ISA_FLAGS it has, cores, versions."""
     import torch
 
-    cpu = platform.processor() or platform.machine()
+    cpu, flags = platform.processor() or platform.machine(), set()
     try:
         for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
+            if line.startswith("model name") and cpu == (platform.processor() or platform.machine()):
                 cpu = line.split(":", 1)[1].strip()
+            elif line.startswith("flags"):
+                flags = set(line.split(":", 1)[1].split())
                 break
     except OSError:
         pass
-    info = {"cpu": cpu, "cores": os.cpu_count(), "torch": torch.__version__, "python": platform.python_version(),
+    info = {"cpu": cpu, "isa": [f for f in ISA_FLAGS if f in flags], "cores": os.cpu_count(),
+            "torch": torch.__version__, "python": platform.python_version(),
             "load_avg_1m": os.getloadavg()[0] if hasattr(os, "getloadavg") else None}
     if importlib.util.find_spec("onnxruntime"):
         import onnxruntime

@@ -27,3 +27,16 @@ def test_bench_model_writes_one_record_per_row_and_column(tmp_path, capsys):
         assert row in text
     if importlib.util.find_spec("ultralytics") is None:
         assert "n/a (install rfsg[yolo])" in format_table(records)
+
+
+def test_machine_description_reads_the_instruction_set_from_the_machine():
+    import subprocess
+
+    from rfsg.bench.runtime import ISA_FLAGS, machine_description
+
+    info = machine_description()
+    # lscpu reads the same kernel flags by another path
+    flags = next(line for line in subprocess.run(["lscpu"], capture_output=True, text=True).stdout.splitlines()
+                 if line.startswith("Flags:")).split(":", 1)[1].split()
+    assert info["isa"] == [f for f in ISA_FLAGS if f in flags]
+    assert info["cpu"] and "model name" not in info["cpu"]
