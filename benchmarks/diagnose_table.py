@@ -70,9 +70,9 @@ def row(label: str, f: dict) -> str:
             f"{r2['turn_run']:.2f} / {r2['distance']:.2f} | {probe} | {own} | {ag['all']:.2f} / {ag['goal_in_view']:.2f} | {f['stuck']['count']} |")
 
 
-def table(rows: list[tuple[str, list[str]]]) -> tuple[str, list[tuple[str, dict]]]:
+def table(rows: list[tuple[str, list[str]]], verdicts_only: bool = False) -> tuple[str, list[tuple[str, dict]]]:
     figures = [(label, pooled(paths)) for label, paths in rows]
-    lines = [HEADER] + [row(label, f) for label, f in figures]
+    lines = [] if verdicts_only else [HEADER] + [row(label, f) for label, f in figures]
     lines += [f"- **{label}**: {f['verdict']}" for label, f in figures]
     return "\n".join(lines), figures
 
@@ -82,6 +82,7 @@ def main(argv=None) -> int:
     ap.add_argument("--row", action="append", required=True, metavar="LABEL=JSON[,JSON...]")
     ap.add_argument("--docs", help="write the table into this page's diagnose_table:SNIPPET block")
     ap.add_argument("--snippet", default="diagnose")
+    ap.add_argument("--verdicts", action="store_true", help="only the one-line verdicts (the README's status)")
     args = ap.parse_args(argv)
     rows = []
     for spec in args.row:
@@ -89,7 +90,7 @@ def main(argv=None) -> int:
         if not paths:
             raise SystemExit(f"--row {spec!r}: expected LABEL=JSON[,JSON...]")
         rows.append((label, paths.split(",")))
-    text, _ = table(rows)
+    text, _ = table(rows, args.verdicts)
     print(text)
     if args.docs:
         from rfsg.bench.docs import write_block

@@ -59,3 +59,6 @@ def test_pooled_rows_equal_one_summary(tmp_path, capsys):
     assert cells[1] == "5" and cells[2].startswith("0.60 [0.") and cells[10].startswith("0.600 /")
     assert f"- **A**: {pooled['verdict']}" in text
     assert not math.isnan(pooled["p_stop_r2"]["forward_count"])
+    diagnose_table.main(["--row", f"A={tmp_path / 'a.json'}", "--docs", str(doc), "--snippet", "t", "--verdicts"])
+    text = doc.read_text()
+    assert "| A |" not in text and text.count("- **A**: ") == 1
