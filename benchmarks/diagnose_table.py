@@ -4,7 +4,8 @@ docs block (``rfsg.bench.docs.write_block``), so that docs/results.md quotes the
     python benchmarks/diagnose_table.py --row "FiLM snapshot=runs/d/film_val_easy.json,runs/d/film_val_medium.json" \\
         --docs docs/results.md --snippet diagnose
 
-Each row is LABEL=JSON[,JSON...]: the ``--json`` files of ``rfsg diagnose``. Several files of one agent
+Each row is LABEL=JSON[,JSON...]: the ``--json`` files of ``rfsg diagnose`` (or gzipped, ``.json.gz``:
+docs/data/diagnose/ keeps the ones the docs quote). Several files of one agent
 (e.g. easy and medium) are pooled by recomputing the figures from their per-episode traces, so a
 pooled row equals one run over all those episodes.
 """
@@ -12,6 +13,7 @@ pooled row equals one run over all those episodes.
 from __future__ import annotations
 
 import argparse
+import gzip
 import json
 import math
 from pathlib import Path
@@ -29,7 +31,7 @@ def pooled(paths: list[str]) -> dict:
     """The figures over the episodes of all ``paths`` (the goal-pose probes averaged by episode count)."""
     traces, probes, success_distance = [], [], None
     for p in paths:
-        data = json.loads(Path(p).read_text())
+        data = json.loads(gzip.open(p, "rt").read() if str(p).endswith(".gz") else Path(p).read_text())
         known = EpisodeTrace.__dataclass_fields__  # files of older versions may hold derived fields too
         traces += [EpisodeTrace(**{k: v for k, v in t.items() if k in known}) for t in data["episodes"]]
         gp = data["figures"].get("goal_pose")

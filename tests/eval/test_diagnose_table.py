@@ -62,3 +62,8 @@ def test_pooled_rows_equal_one_summary(tmp_path, capsys):
     diagnose_table.main(["--row", f"A={tmp_path / 'a.json'}", "--docs", str(doc), "--snippet", "t", "--verdicts"])
     text = doc.read_text()
     assert "| A |" not in text and text.count("- **A**: ") == 1
+    import gzip
+
+    gz = tmp_path / "a.json.gz"
+    gz.write_bytes(gzip.compress((tmp_path / "a.json").read_bytes()))
+    assert json.dumps(diagnose_table.pooled([str(gz)])) == json.dumps(diagnose_table.pooled([str(tmp_path / "a.json")]))
