@@ -76,7 +76,7 @@ def test_search_expert_reaches_every_shipped_val_goal():
     env = _env()
     try:
         env.reset(seed=0)
-        steps, shortest_steps, failed = [], [], []
+        steps, failed = [], []
         for d in ("easy", "medium", "hard"):
             for ep in load_episodes(episode_set_path(f"v1/val_{d}")):
                 actions, _, info = _run(env, ep)

@@ -1,8 +1,6 @@
 """rfsg.rl.aggregate: the buffer keeps whole episodes only, its minibatches have the rollout's layout
 with every episode from a zero state, and the DAgger loss on them equals a hand computation."""
 
-import math
-
 import pytest
 import torch
 import torch.nn.functional as F
