@@ -39,18 +39,23 @@ class EpisodeBuffer:
 
     def add_rollout(self, storage) -> None:
         """Take in the ``storage.step`` steps of a rollout (after ``compute_returns``): the episodes that
-        end in it and started in it or in an earlier rollout since the last ``clear``."""
+        end in it and started in it or in an earlier rollout since the last ``clear``. A rollout splits
+        into segments at the episode starts (``masks = 0``), and every segment but an env's last ends
+        its episode (the storage sets ``masks[t + 1] = 1 - ended[t]``)."""
         n = storage.step
         self.rnn_shape = tuple(storage.states["rnn"].shape[2:])
+        masks, ended = storage.masks[:n, :, 0].cpu(), storage.ended[:n, :, 0].cpu()
         for i in range(storage.num_envs):
-            for t in range(n):
-                if storage.masks[t, i, 0] < 0.5:  # an episode starts here
+            starts = torch.nonzero(masks[:, i] < 0.5).flatten().tolist()
+            bounds = sorted({0, n, *starts})
+            for a, b in zip(bounds, bounds[1:]):
+                if masks[a, i] < 0.5:  # an episode starts here
                     self.open[i] = []
                 if self.open[i] is None:  # the episode began before the buffer: not whole
                     continue
-                self.open[i].append(_step(storage, t, i))
-                if storage.ended[t, i, 0] > 0.5:
-                    self.episodes.append(_stack(self.open[i]))
+                self.open[i].append(_segment(storage, a, b, i))
+                if ended[b - 1, i] > 0.5:
+                    self.episodes.append(_cat(self.open[i]))
                     self.open[i] = None
 
     def minibatches(self, count: int, num_steps: int, columns: int, device="cpu",
@@ -73,22 +78,16 @@ class EpisodeBuffer:
         return _cat(parts)
 
 
-def _step(storage, t: int, i: int) -> dict:
-    out = {f: {k: v[t, i].detach().cpu().clone() for k, v in getattr(storage, f).items() if k != "rnn"}
-           for f in FIELDS}  # a copy: the storage slots are overwritten by the next rollout
-    out.update({k: getattr(storage, k)[t, i].detach().cpu().clone() for k in TENSORS})
+def _segment(storage, a: int, b: int, i: int) -> dict:
+    """Steps a..b-1 of env ``i`` as (L, ...) tensors, copied: the storage is overwritten by the next rollout."""
+    out = {f: {k: v[a:b, i].detach().cpu().clone() for k, v in getattr(storage, f).items() if k != "rnn"}
+           for f in FIELDS}
+    out.update({k: getattr(storage, k)[a:b, i].detach().cpu().clone() for k in TENSORS})
     return out
 
 
 def _map(d, fn):
     return {k: _map(v, fn) if isinstance(v, dict) else fn(k, v) for k, v in d.items()}
-
-
-def _stack(steps: list[dict]) -> dict:
-    """Per-step dicts -> one dict of (L, ...) tensors."""
-    first = steps[0]
-    return {k: ({kk: torch.stack([s[k][kk] for s in steps]) for kk in v} if isinstance(v, dict)
-                else torch.stack([s[k] for s in steps])) for k, v in first.items()}
 
 
 def _slice(ep: dict, n: int) -> dict:
