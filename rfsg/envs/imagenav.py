@@ -150,7 +150,7 @@ class ImageNavEnv(MiniWorldEnv):
             "imagegoal_num_detections": count,
         })
         self._noise_rng = np.random.default_rng(0)
-        self._walls = None  # (scene, its wall segments) for goal_in_view
+        self._walls = None  # (scene, its wall segments): _scene_walls
         self._search: SearchMemory | None = None  # env.expert=search
 
     # ------------------------------------------------------------------ scenes
@@ -276,7 +276,8 @@ class ImageNavEnv(MiniWorldEnv):
         self._distance = self._field.lookup(*ep.start_xz)
         self._shortest = float(ep.info.get("geodesic_distance", self._distance))
         self._dtv = self._distance_to_view()
-        self._search = SearchMemory(self._space, self.cfg.hfov, self.cfg.turn_angle) if self.cfg.expert == "search" else None
+        self._search = SearchMemory(self._space, self._scene_walls(), self.cfg.hfov,
+                                    self.cfg.turn_angle) if self.cfg.expert == "search" else None
         self._remember()
         return self._observe(), self._supervise({"distance_to_goal": self._distance})
 
@@ -499,10 +500,14 @@ class ImageNavEnv(MiniWorldEnv):
     def goal_in_view(self) -> bool:
         """The goal position is inside the field of view with a clear line of sight past the walls
         (rfsg.envs.visibility; objects do not occlude)."""
+        return bool(sees(self._scene_walls(), (self.agent.pos[0], self.agent.pos[2]), self.agent.dir,
+                         np.array([self.episode.goal_xz]), self.cfg.hfov)[0])
+
+    def _scene_walls(self) -> np.ndarray:
+        """The current scene's wall segments (Scene.wall_segments), computed once per scene."""
         if self._walls is None or self._walls[0] is not self._scene:
             self._walls = (self._scene, self._scene.wall_segments())
-        return bool(sees(self._walls[1], (self.agent.pos[0], self.agent.pos[2]), self.agent.dir,
-                         np.array([self.episode.goal_xz]), self.cfg.hfov)[0])
+        return self._walls[1]
 
     def place_agent(self, x: float, z: float, direction: float) -> dict:
         """Move the agent to a pose of the current episode (a probe, not a step: no step is counted

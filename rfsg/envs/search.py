@@ -31,12 +31,13 @@ TARGET_REACHED = 0.3
 class SearchMemory:
     """Seen grid cells, rooms scanned, and the current frontier target of one episode."""
 
-    def __init__(self, space, hfov: float, turn_angle: float):
+    def __init__(self, space, walls: np.ndarray, hfov: float, turn_angle: float):
+        """``walls``: the scene's (S, 2, 2) wall segments (``Scene.wall_segments``)."""
         self.space = space
         self.hfov = hfov
         self.bins = int(round(360 / turn_angle))
         self.turn = math.radians(turn_angle)
-        self.walls = space.scene.wall_segments()
+        self.walls = walls
         self.rooms = space.scene.rooms
         self.seen = np.zeros(space.shape, bool)
         self.goal_seen = False
