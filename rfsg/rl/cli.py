@@ -13,15 +13,15 @@ examples:
 """
 
 
+def _overrides(args) -> list[str]:
+    return [*args.overrides, *([f"train.init_from={args.init_from}"] if args.init_from else [])]
+
+
 def _train(args) -> int:
     from rfsg.config import load_config
     from rfsg.rl.trainer import train
 
-    overrides = list(args.overrides)
-    if args.init_from:
-        overrides.append(f"train.init_from={args.init_from}")
-    cfg = load_config(args.config, overrides)
-    path = train(cfg, resume=args.resume)
+    path = train(load_config(args.config, _overrides(args)), resume=args.resume)
     if path is not None:
         print(f"final checkpoint: {path}")
     return 0
@@ -31,7 +31,7 @@ def _pretrain(args) -> int:
     from rfsg.config import load_config
     from rfsg.rl.pretrain import pretrain
 
-    path = pretrain(load_config(args.config, list(args.overrides)), resume=args.resume)
+    path = pretrain(load_config(args.config, _overrides(args)), resume=args.resume)
     print(f"final checkpoint: {path}  (continue with: rfsg train --init-from {path} ...)")
     return 0
 
@@ -50,6 +50,8 @@ def register(sub) -> None:
     p.add_argument("--config", help="YAML config with a pretrain section, e.g. configs/pretrain/film_64.yaml")
     p.add_argument("overrides", nargs="*", metavar="key=value", help="config overrides, e.g. pretrain.steps=2000")
     p.add_argument("--resume", action="store_true", help="continue the run in train.run_dir from ckpt/latest.pt")
+    p.add_argument("--init-from", metavar="CKPT", help="start from another run's weights (as rfsg train "
+                   "--init-from, with train.init_keep_actions / train.init_reset_critic)")
     p.set_defaults(func=_pretrain)
     p = sub.add_parser("snapshot", help="weights-only copy of a training checkpoint for shipping (loads with "
                        "torch.load(weights_only=True); --init-from and rfsg eval read it)")

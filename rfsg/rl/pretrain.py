@@ -151,9 +151,9 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
         env.agent.pos, env.agent.dir = np.array([x, 0.0, z]), heading
         return env.render_obs().copy()
 
-    def expert(field_, x, z, heading):
+    def expert(field_, goal_dir, x, z, heading):
         """The env's oracle_action at a pose with no visit history (the first step of an episode)."""
-        env._field, env._visits = field_, {}
+        env._field, env._visits, env._goal_dir = field_, {}, goal_dir
         env.agent.pos, env.agent.dir = np.array([x, 0.0, z]), heading
         env._distance = field_.lookup(x, z)
         return env.oracle_action(ec.expert_stop_distance or None)
@@ -201,7 +201,7 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
                 goal_scene.append(s)
                 goals.append(render(*pose))
                 dist.append(np.array([field_.lookup(x, z) for x, z, _ in poses], np.float32))
-                action.append(np.array([expert(field_, *p) for p in poses], np.int8))
+                action.append(np.array([expert(field_, pose[2], *p) for p in poses], np.int8))
                 visible.append(np.array([sees(walls, (x, z), h, np.array([pose[:2]]), ec.hfov)[0] for x, z, h in poses]))
                 dist_start.append(dist_start[-1] + len(poses))
     finally:
@@ -371,7 +371,7 @@ def pretrain(cfg, resume: bool = False) -> Path:
     from rfsg.models import build_policy
     from rfsg.rl import checkpoint as ckpt_io
     from rfsg.rl.logger import RunLogger
-    from rfsg.rl.trainer import run_checkpoint
+    from rfsg.rl.trainer import init_policy, run_checkpoint
 
     pc = cfg.pretrain
     pc.validate()
@@ -403,6 +403,8 @@ def pretrain(cfg, resume: bool = False) -> Path:
     if saved is not None:
         optimizer.load_state_dict(saved["optimizer"])
         counters.update(saved["counters"])
+    elif cfg.train.init_from:
+        init_policy(policy, cfg.train)
     (run_dir / "config.yaml").write_text(yaml.safe_dump(config_to_dict(cfg), sort_keys=False))
     counters["frames"] = len(train_pairs.obs) + len(train_pairs.goals)
     log = RunLogger(run_dir, pc.steps, counters["update"], enabled=True, progress=False)
@@ -454,7 +456,7 @@ def pretrain(cfg, resume: bool = False) -> Path:
             values.update({f"val/{k}": v for k, v in evaluate_pairs(policy, val_pairs, val_batches, device, sd).items()})
             values["perf/pairs_per_s"] = counters["pairs"] / max(counters["wall_time"], 1e-9)
             log.scalars(done, int(counters["pairs"]), values)
-            print(f"step {done}/{pc.steps} " + " ".join(f"{k.split('/')[1]} {v:.3f}" for k, v in values.items()), flush=True)
+            print(f"step {done}/{pc.steps} " + " ".join(f"{k.split('/', 1)[1]} {v:.3f}" for k, v in values.items()), flush=True)
             running = {}
         if done % pc.checkpoint_interval == 0 or done == pc.steps:
             path = save()

@@ -106,6 +106,21 @@ def reset_critic(policy: nn.Module) -> None:
     nn.init.zeros_(critic.bias)
 
 
+def init_policy(policy: nn.Module, train_cfg, verbose: bool = True) -> None:
+    """``train.init_from``: load the fitting tensors of another run, as ``train.init_keep_actions`` and
+    ``train.init_reset_critic`` say (rfsg train and rfsg pretrain)."""
+    skip = () if train_cfg.init_keep_actions else ckpt_io.ACTION_DEPENDENT
+    loaded, skipped = ckpt_io.init_from(policy, train_cfg.init_from, skip=skip)
+    if train_cfg.init_reset_critic:
+        reset_critic(policy)
+    if verbose:
+        print(f"init-from {train_cfg.init_from}: loaded {len(loaded)} tensors, skipped {len(skipped)}")
+        for k in skipped:
+            print(f"  skipped {k}")
+        for k in loaded:
+            print(f"  loaded  {k}")
+
+
 class Trainer:
     def __init__(self, cfg: Config, resume: bool = False):
         self.cfg, tc = cfg, cfg.train
@@ -167,16 +182,7 @@ class Trainer:
             self.window.load_state_dict(saved["window"])
             return saved
         if self.cfg.train.init_from:
-            skip = () if self.cfg.train.init_keep_actions else ckpt_io.ACTION_DEPENDENT
-            loaded, skipped = ckpt_io.init_from(self.policy, self.cfg.train.init_from, skip=skip)
-            if self.cfg.train.init_reset_critic:
-                reset_critic(self.policy)
-            if self.info.is_main:
-                print(f"init-from {self.cfg.train.init_from}: loaded {len(loaded)} tensors, skipped {len(skipped)}")
-                for k in skipped:
-                    print(f"  skipped {k}")
-                for k in loaded:
-                    print(f"  loaded  {k}")
+            init_policy(self.policy, self.cfg.train, verbose=self.info.is_main)
         return None
 
     def _start_episodes(self) -> None:

@@ -59,11 +59,26 @@ def test_distances_and_labels_match_the_env(pairs):
 def test_actions_are_the_experts_first_action_of_an_episode(pairs):
     """An episode from each observation pose to each goal: the env's oracle, right after reset, takes
     the stored action (the env seeds its field at the rounded goal position: a rare tie may flip)."""
+    assert _agreement_with_env(pairs, load_config(None, TINY).env) >= 0.95
+    assert {0, 1} <= set(pairs.action.tolist())  # STOP near the goals, FORWARD elsewhere
+
+
+def test_actions_follow_the_aligning_expert():
+    """With env.expert_stop_heading the expert turns to each goal's own heading before it STOPs: the
+    stored actions still equal the env's, and near a goal some are turns where the heading-free expert STOPs."""
+    cfg = load_config(None, [*TINY, "env.expert_stop_heading=15"])
+    aligned = render_view_pairs(cfg, "train", 2, seed=0)
+    assert _agreement_with_env(aligned, cfg.env) >= 0.95
+    free = render_view_pairs(load_config(None, TINY), "train", 2, seed=0)
+    near = (free.action == 0) & (aligned.action != 0)
+    assert near.sum() >= 1 and set(aligned.action[near].tolist()) <= {2, 3}
+
+
+def _agreement_with_env(pairs, ec) -> float:
     from rfsg.envs.episodes import GOAL_ROTATION, Episode, scene_indices, yaw_quaternion
     from rfsg.envs.imagenav import ImageNavEnv
     from rfsg.envs.scenes import scene_of
 
-    ec = load_config(None, TINY).env
     indices = scene_indices("train", ec.num_scenes, ec.min_rooms, ec.max_rooms)
     env = ImageNavEnv(split="train", config=ec)
     same = n = 0
@@ -82,8 +97,8 @@ def test_actions_are_the_experts_first_action_of_an_episode(pairs):
                 n += 1
     finally:
         env.close()
-    assert n > 50 and same / n >= 0.95
-    assert {0, 1} <= set(pairs.action.tolist())  # STOP near the goals, FORWARD elsewhere
+    assert n > 50
+    return same / n
 
 
 def test_every_goal_has_observations_within_success_distance(pairs):
@@ -212,3 +227,22 @@ def test_train_init_from_loads_the_pretrained_encoder(tmp_path):
     assert any(k.startswith("encoder.obs.") for k in loaded)
     assert any(k.startswith("supervision.") for k in loaded)
     assert all(k.split(" ")[0].startswith(("actor.", "prev_action")) for k in skipped)
+
+
+def test_pretraining_starts_from_init_from(tmp_path, view_cache):
+    """train.init_from: a run at a vanishing learning rate ends on the weights it started from; without
+    it, on fresh ones (the negative control). The observation normaliser's running statistics move
+    with the data, whatever the learning rate."""
+    from rfsg.rl.checkpoint import load_checkpoint
+
+    common = ["pretrain.steps=1", "pretrain.eval_interval=1", "pretrain.checkpoint_interval=1",
+              f"pretrain.cache_dir={view_cache}"]
+    source = load_checkpoint(pretrain(_cfg(tmp_path / "a", *common, "pretrain.lr=2e-3", "seed=5")))["model"]
+    still = ["pretrain.lr=1e-30", "seed=6"]
+    started = load_checkpoint(pretrain(_cfg(tmp_path / "b", *common, *still, f"train.init_from={tmp_path}/a/ckpt/latest.pt",
+                                            "train.init_keep_actions=true", "train.init_reset_critic=false")))["model"]
+    fresh = load_checkpoint(pretrain(_cfg(tmp_path / "c", *common, *still)))["model"]
+    weights = [k for k, v in source.items() if v.is_floating_point() and "normalizer" not in k]
+    for k in weights:
+        torch.testing.assert_close(started[k], source[k], msg=k)
+    assert any(not torch.equal(fresh[k], source[k]) for k in weights)
