@@ -13,7 +13,12 @@ that peak RSS belongs to that configuration alone:
 Algorithms (``--algos``): ``ppo`` is the config as it is (``train.algo=ppo``); ``il`` is the DAgger
 loop (``train.algo=il``) with the goal-relative supervision head on (``model.supervision=true``), so
 its env workers also compute the expert's action and the goal-relative targets, and its learner-only
-buffer holds those labels (``RolloutStorage(label_template=...)``, as the trainer's ``_labels``).
+buffer holds those labels (``RolloutStorage(label_template=...)``, as the trainer's ``_labels``);
+``il_buffer`` is ``il`` with the aggregation buffer (rfsg.rl.aggregate: the last 64 episodes, 4 extra
+minibatches per update), whose learner-only rollout ends an episode at each half so that the buffer
+holds whole episodes. Learner samples/s counts every (observation, goal) step through forward and
+backward, buffer steps included; end to end it is read from the run's ``perf/learner_samples``, so
+one run gives the learner's rate and the rendered frames/s side by side.
 Rollouts run with ``train.rollout_threads`` torch threads (``--rollout-threads``), the update with
 ``train.num_threads`` (``--threads``).
 
@@ -42,8 +47,9 @@ def _peak_memory(device) -> dict:
     return out
 
 
-ALGOS = ("ppo", "il")
-ALGO_OVERRIDES = {"ppo": ["train.algo=ppo"], "il": ["train.algo=il", "model.supervision=true"]}
+ALGOS = ("ppo", "il", "il_buffer")
+ALGO_OVERRIDES = {"ppo": ["train.algo=ppo"], "il": ["train.algo=il", "model.supervision=true"],
+                  "il_buffer": ["train.algo=il", "model.supervision=true", "il.buffer_episodes=64", "il.buffer_passes=4"]}
 """What each ``--algos`` entry sets on top of the model config."""
 
 
@@ -75,6 +81,8 @@ def _end_to_end(spec: dict) -> dict:
         rollout = sum(r["perf/rollout_s"] for r in rows)
         update = sum(r["perf/update_s"] for r in rows)
         return {"frames_per_s": steps / (rollout + update), "rollout_frames_per_s": steps / rollout,
+                "learner_samples_per_s": sum(r["perf/learner_samples"] for r in rows) / update,
+                "samples_per_update": sum(r["perf/learner_samples"] for r in rows) / len(rows),
                 "update_s": update / len(rows), **_peak_memory(trainer.device)}
 
 
@@ -85,6 +93,7 @@ def _learner(spec: dict) -> dict:
     from rfsg.envs.supervision import GOAL_RELATIVE
     from rfsg.models import build_policy
     from rfsg.models.fast import FastPolicy
+    from rfsg.rl.aggregate import EpisodeBuffer
     from rfsg.rl.il import DAgger
     from rfsg.rl.ppo import PPO
     from rfsg.rl.rollout import RolloutStorage
@@ -100,7 +109,8 @@ def _learner(spec: dict) -> dict:
            "imagegoal": torch.randint(0, 256, (N, R, R, 3), dtype=torch.uint8, device=device),
            "detections": torch.zeros(N, k, 6, device=device),
            "num_detections": torch.zeros(N, 1, dtype=torch.long, device=device)}
-    il = spec["algo"] == "il"
+    il = spec["algo"] != "ppo"
+    every = max(1, T // 2) if cfg.il.buffer_episodes else T + 1  # episode length in the learner-only rollout
 
     def labels():  # what the trainer's _labels stores for an il run (random values: runtime only)
         if not il:
@@ -116,24 +126,28 @@ def _learner(spec: dict) -> dict:
     storage = RolloutStorage(T, N, obs, state, device, label_template=labels())
     storage.start(obs, state, labels())
     with torch.no_grad():
-        for _ in range(T):
+        for t in range(T):
             o, _, pa, m = storage.current()
             value, action, log_prob, act_state = actor.act(o, act_state, pa, m)
             storage.insert(o, {k: act_state[k] for k in keys}, action, log_prob, value,
-                           torch.randn(N, 1, device=device), torch.zeros(N, 1, device=device),
+                           torch.randn(N, 1, device=device), torch.full((N, 1), float(t % every == every - 1), device=device),
                            torch.zeros(N, 1, device=device), labels())
         storage.compute_returns(policy.get_value(*storage.current()), 0.99, 0.95)
+    buffer = EpisodeBuffer(cfg.il.buffer_episodes, N)
+    if cfg.il.buffer_episodes:
+        buffer.add_rollout(storage)
     learner = dict(bf16=spec["bf16"], supervision_coef=cfg.train.supervision_coef)
     ppo = DAgger(policy, cfg.ppo, cfg.il, **learner) if il else PPO(policy, cfg.ppo, **learner)
     times = []
     for _ in range(1 + spec["updates"]):
+        extra = buffer.minibatches(cfg.il.buffer_passes, T, max(1, N // cfg.ppo.num_mini_batch), device)
         t0 = time.perf_counter()
-        ppo.update(storage)
+        samples = ppo.update(storage, extra)["samples"]
         if device.type == "cuda":
             torch.cuda.synchronize(device)
         times.append(time.perf_counter() - t0)
     per_update = sorted(times[1:])[len(times[1:]) // 2]
-    return {"samples_per_s": cfg.ppo.ppo_epochs * T * N / per_update, "update_s": per_update,
+    return {"samples_per_s": samples / per_update, "samples_per_update": samples, "update_s": per_update,
             "bytes_per_step": storage.bytes_per_step, **_peak_memory(device)}
 
 
@@ -181,11 +195,11 @@ def run_benchmark(args) -> list[dict]:
 
 
 def _print_row(r: dict) -> None:
-    rate = (f"{r['frames_per_s']:7.1f} frames/s (rollout {r['rollout_frames_per_s']:.0f})" if r["kind"] == "end_to_end"
-            else f"{r['samples_per_s']:7.1f} samples/s")
+    rate = (f"{r['frames_per_s']:7.1f} frames/s (rollout {r['rollout_frames_per_s']:.0f}), learner "
+            f"{r['learner_samples_per_s']:.0f} samples/s" if r["kind"] == "end_to_end" else f"{r['samples_per_s']:7.1f} samples/s")
     mem = f"peak RSS {r['peak_rss_mb']:.0f} MB" + (f", CUDA {r['cuda_max_allocated_mb']:.0f} MB"
                                                    if "cuda_max_allocated_mb" in r else "")
-    print(f"{r['kind']:10s} {r['algo']:3s} {r['model']:5s} {r['resolution']:4d}px {'bf16' if r['bf16'] else 'fp32'}  "
+    print(f"{r['kind']:10s} {r['algo']:9s} {r['model']:5s} {r['resolution']:4d}px {'bf16' if r['bf16'] else 'fp32'}  "
           f"{rate}  update {r['update_s']:.2f}s  {mem}", flush=True)
 
 

@@ -105,6 +105,7 @@ def register_bench(bench_sub) -> None:
     p.add_argument("--bf16", choices=["off", "on", "both"], default="both")
     p.add_argument("--device", default="auto")
     p.add_argument("--kinds", default="end_to_end,learner", help="end_to_end and/or learner")
-    p.add_argument("--algos", default="ppo,il",
-                   help="ppo and/or il (train.algo=il with model.supervision=true), timed side by side")
+    p.add_argument("--algos", default="ppo,il,il_buffer",
+                   help="any of ppo, il (train.algo=il with model.supervision=true) and il_buffer (il with the "
+                   "aggregation buffer: il.buffer_episodes=64 il.buffer_passes=4), timed side by side")
     p.set_defaults(func=_bench_train)

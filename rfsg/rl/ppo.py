@@ -131,12 +131,13 @@ class Learner:
         """Run ``ppo_epochs`` x ``num_mini_batch`` gradient steps, then one per batch of ``extra`` (the
         aggregation buffer's, rfsg.rl.aggregate); return averaged statistics.
 
-        The returned dict has ``skipped`` = 1.0 when a non-finite loss aborted the update.
+        The returned dict has ``skipped`` = 1.0 when a non-finite loss aborted the update, and
+        ``samples``, the (observation, goal) steps that went through forward and backward (a sum).
         """
         cfg, device = self.cfg, storage.device
         backup = (copy.deepcopy(self.policy.state_dict()), copy.deepcopy(self.optimizer.state_dict()))
         sums: dict[str, float] = defaultdict(float)
-        count = 0
+        count = samples = 0
         self.policy.train()
         rollout = (b for _ in range(cfg.ppo_epochs) for b in storage.minibatches(cfg.num_mini_batch))
         for batch in itertools.chain(rollout, extra):
@@ -161,9 +162,10 @@ class Learner:
             sums["grad_norm"] += float(grad_norm.detach())
             sums["loss"] += float(loss.detach())
             count += 1
+            samples += batch["actions"].shape[0] * batch["actions"].shape[1]
         self.policy.eval()
         stats = {k: v / count for k, v in sums.items()}
-        stats["skipped"] = 0.0
+        stats.update(skipped=0.0, samples=float(samples))
         return stats
 
     def _abort(self, backup, why: str) -> dict[str, float]:

@@ -330,8 +330,9 @@ class Trainer:
             self.logger.progress(c["frames"], self.window.means(), fps)
             if c["update"] % tc.log_interval == 0 or c["update"] == self.num_updates:
                 scalars = {f"episode/{k}": v for k, v in self.window.means().items()}
-                scalars.update({f"loss/{k}": v for k, v in stats.items() if k != "skipped"})
+                scalars.update({f"loss/{k}": v for k, v in stats.items() if k not in ("skipped", "samples")})
                 scalars.update({"perf/fps": fps, "perf/rollout_s": t_rollout, "perf/update_s": t_update,
+                                "perf/learner_samples": stats.get("samples", 0.0),
                                 "perf/act_s": self.act_time,
                                 "train/lr": self.ppo.lr, "train/clip": self.ppo.clip,
                                 "train/beta": beta(self.cfg.il, c["frames"]) if tc.algo == "il" else 0.0,

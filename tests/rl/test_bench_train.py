@@ -4,6 +4,7 @@
 import json
 
 from rfsg.cli import main
+from rfsg.config import load_config
 from tests.rl.helpers import REPO
 
 
@@ -13,8 +14,9 @@ def test_bench_train_times_ppo_and_il_end_to_end_and_learner(tmp_path, capsys):
                  "--updates", "1", "--bf16", "off", "--num-envs", "2", "--num-steps", "4", "--threads", "1",
                  "--rollout-threads", "1", "--json", str(out)]) == 0
     rows = json.loads(out.read_text())
-    assert sorted((r["kind"], r["algo"]) for r in rows) == [("end_to_end", "il"), ("end_to_end", "ppo"),
-                                                           ("learner", "il"), ("learner", "ppo")]
+    assert sorted((r["kind"], r["algo"]) for r in rows) == [
+        ("end_to_end", "il"), ("end_to_end", "il_buffer"), ("end_to_end", "ppo"),
+        ("learner", "il"), ("learner", "il_buffer"), ("learner", "ppo")]
     for r in rows:
         assert r["rollout_threads"] == 1 and r["threads"] == 1 and r["resolution"] == 64
         assert r["update_s"] > 0 and r["peak_rss_mb"] > 0
@@ -24,8 +26,15 @@ def test_bench_train_times_ppo_and_il_end_to_end_and_learner(tmp_path, capsys):
             assert r["samples_per_s"] > 0 and r["bytes_per_step"] > 0
     learner = {r["algo"]: r for r in rows if r["kind"] == "learner"}
     assert learner["il"]["bytes_per_step"] > learner["ppo"]["bytes_per_step"]  # the stored labels
+    # every epoch passes over the 4 steps x 2 envs; the buffer adds 4 minibatches of 4 steps x (2 envs / num_mini_batch 2)
+    epochs = load_config(REPO / "configs/tiny.yaml").ppo.ppo_epochs
+    assert learner["ppo"]["samples_per_update"] == learner["il"]["samples_per_update"] == epochs * 4 * 2
+    assert learner["il_buffer"]["samples_per_update"] == epochs * 4 * 2 + 4 * 4 * 1
+    end = {r["algo"]: r for r in rows if r["kind"] == "end_to_end"}
+    assert end["il"]["samples_per_update"] == epochs * 4 * 2 <= end["il_buffer"]["samples_per_update"]
+    assert all(r["learner_samples_per_s"] > 0 for r in end.values())
     printed = capsys.readouterr().out
-    assert "end_to_end il " in printed and "learner    ppo" in printed
+    assert "end_to_end il " in printed and "learner    ppo" in printed and "learner    il_buffer" in printed
 
 
 def test_bench_train_rejects_an_unknown_algo(capsys):
