@@ -1,11 +1,8 @@
 # Issue 22 item 4 on top of the shipped FiLM snapshot: the shared-view pretraining (landmark hard
 # negatives, 60% of the non-STOP pairs with the goal position in view, direction targets masked to
 # them, augmented observations, the view-match STOP label) started from film_pt_il_64_v1.pt instead of
-# random weights, at a fine-tuning learning rate. The expert of the first-action labels aligns with the
-# goal heading before it STOPs, as in the grounded DAgger arms. Then: configs/il/grounded/shared_view.yaml.
+# random weights, at a fine-tuning learning rate. Then: configs/il/grounded/shared_view.yaml.
 base: film_64_shared_view.yaml
-env:
-  expert_stop_heading: 15.0
 train:
   init_from: rfsg/data/checkpoints/film_pt_il_64_v1.pt
   init_keep_actions: true
