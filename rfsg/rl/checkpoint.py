@@ -208,13 +208,19 @@ def load_policy(path: str | Path, device) -> tuple[nn.Module, "object"]:
 ACTION_DEPENDENT = ("action", "actor.")
 
 
+# The compression conv reads [u_4 ; F_env]: a model without the scene graph has only u_4's channels.
+WIDENED_INPUT = ("encoder.compression.0.weight",)
+
+
 def init_from(model: nn.Module, path: str | Path, skip: tuple[str, ...] = ACTION_DEPENDENT) -> tuple[list[str], list[str]]:
     """Load the tensors of another run that fit ``model`` (official RFSG fine-tuning from FGPrompt).
 
     Like the official trainer, every key containing one of ``skip`` (the previous-action embedding
     and the action head, which depend on the action space) is skipped; so is anything whose shape
-    differs or that the model does not have. Returns ``(loaded, skipped)`` key lists, skipped keys with
-    the reason.
+    differs or that the model does not have, except the compression conv of ``WIDENED_INPUT``: from a
+    model without the scene graph its weights fill the first (u_4) input channels and the F_env
+    channels start at zero, so the loaded model computes what the source did until F_env's weights
+    learn. Returns ``(loaded, skipped)`` key lists, skipped keys with the reason.
     """
     state = load_checkpoint(path)["model"]
     own = model.state_dict()
@@ -224,6 +230,9 @@ def init_from(model: nn.Module, path: str | Path, skip: tuple[str, ...] = ACTION
             skipped.append(f"{k} (action-dependent)")
         elif k not in own:
             skipped.append(f"{k} (not in this model)")
+        elif own[k].shape != v.shape and _widened(k, v, own[k]):
+            keep[k] = torch.cat([v.to(own[k].dtype), own[k].new_zeros(v.shape[0], own[k].shape[1] - v.shape[1], *v.shape[2:])], 1)
+            loaded.append(k)
         elif own[k].shape != v.shape:
             skipped.append(f"{k} (shape {tuple(v.shape)} vs {tuple(own[k].shape)})")
         else:
@@ -232,3 +241,8 @@ def init_from(model: nn.Module, path: str | Path, skip: tuple[str, ...] = ACTION
     skipped += [f"{k} (not in checkpoint, left at init)" for k in own if k not in state]
     model.load_state_dict(keep, strict=False)
     return loaded, skipped
+
+
+def _widened(key: str, source: torch.Tensor, own: torch.Tensor) -> bool:
+    return (key in WIDENED_INPUT and source.dim() == own.dim() >= 2 and source.shape[1] < own.shape[1]
+            and source.shape[0] == own.shape[0] and source.shape[2:] == own.shape[2:])

@@ -132,9 +132,30 @@ def test_init_from_film_into_rfsg_like_the_official_pipeline(tmp_path):
     assert any(k.startswith("encoder.obs.") for k in loaded) and any(k.startswith("encoder.goal.") for k in loaded)
     assert any(k.startswith("core.") for k in loaded) and "encoder.normalizer._mean" in loaded
     for k in loaded:
-        if not k.startswith("critic."):  # loaded, then re-initialised
+        if not k.startswith("critic.") and k not in ck.WIDENED_INPUT:  # the critic: loaded, then re-initialised
             assert torch.equal(own[k], film.state_dict()[k])
     assert any(s.startswith("prev_action_embedding.weight (action-dependent)") for s in skipped)
     assert any(s.startswith("encoder.fusions.0.") and "not in" in s for s in skipped)
     assert not torch.equal(own["critic.weight"], film.state_dict()["critic.weight"])
     assert not any(k.startswith(("actor.", "prev_action")) for k in loaded)
+
+
+def test_the_compression_conv_loads_the_film_channels_and_zeroes_f_env(tmp_path):
+    """FiLM's compression conv reads u_4's 256 channels, RFSG's [u_4 ; F_env] (256 + 32): the loaded
+    conv gives FiLM's output whatever F_env is; a target whose extra weights are not zero does not."""
+    from rfsg.models import build_policy
+
+    film, _, path = _policy_ckpt(tmp_path, "film", scene_graph=False, distill=False)
+    torch.manual_seed(3)
+    target = build_policy(load_config_for("rfsg"))
+    conv = target.encoder.compression
+    assert conv[0].weight.shape[1] == film.encoder.compression[0].weight.shape[1] + 32
+    loaded, skipped = ck.init_from(target, path)
+    assert "encoder.compression.0.weight" in loaded
+    assert not any(s.startswith("encoder.compression.0.weight") for s in skipped)
+    u, f_env = torch.randn(3, 256, 2, 2), 5 * torch.randn(3, 32, 2, 2)
+    with torch.no_grad():
+        want = film.encoder.compression(u)
+        torch.testing.assert_close(conv(torch.cat([u, f_env], 1)), want, rtol=0, atol=1e-6)
+        torch.nn.init.normal_(conv[0].weight[:, 256:])  # negative control: F_env's weights not zero
+        assert (conv(torch.cat([u, f_env], 1)) - want).abs().max() > 1e-2
