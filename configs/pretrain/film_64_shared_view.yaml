@@ -1,7 +1,8 @@
 # Issue 22 item 4: pretraining on pairs that share a view. As film_64.yaml, plus: views of each goal's
 # landmark from 2-4 m (STOP's hard negatives), 60% of the non-STOP pairs drawn with the goal position in
 # view, direction targets only where it is in view, shifted and colour-jittered observations, and the
-# view-match STOP label (env.stop_label_angle, 30 degrees by default). The expert of the first-action
+# view-match STOP label (env.stop_label_angle, 30 degrees by default), and the dense co-visibility
+# target (which cells of the observation show an object that is in the goal image). The expert of the first-action
 # labels turns to the goal heading before it STOPs, as in the grounded DAgger arms. The rendered views
 # are kept in one cache for every shared-view run (the FiLM and RFSG fusions, from scratch or from the
 # snapshot): the same env, views and seed render the same file.
@@ -17,3 +18,4 @@ pretrain:
   mask_direction: true
   augment_shift: 4
   augment_jitter: 0.2
+  covis_coef: 1.0

@@ -8,6 +8,8 @@ u_4 alone (256 channels), which is FGPrompt's mid-fusion encoder.
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 import torch
 from torch import nn
 
@@ -44,6 +46,7 @@ class GoalFusionEncoder(nn.Module):
         self.fusions = nn.ModuleList(make_fusion(cfg.fusion, c, cfg.sca_scale) for c in STAGE_CHANNELS)
         self.distill = SelfDistillation(cfg.distill_loss, cfg.simam_lambda) if cfg.distill else None
         self.distill_coef = cfg.distill_coef
+        self._captured: list[torch.Tensor] | None = None
         self.scene_graph = None
         in_channels = STAGE_CHANNELS[-1]
         if cfg.scene_graph:
@@ -72,6 +75,17 @@ class GoalFusionEncoder(nn.Module):
     def initial_state(self, batch_size: int, device) -> dict[str, torch.Tensor]:
         return {} if self.scene_graph is None else self.scene_graph.initial_state(batch_size, device)
 
+    @contextmanager
+    def capture_stages(self):
+        """Inside the block every forward appends the goal-guided observation map of each stage (u_1..u_4,
+        after its fusion, Eq. 1) to the yielded list, with its graph: what a dense auxiliary head reads
+        (rfsg pretrain's co-visibility target) without a second forward."""
+        outer, self._captured = self._captured, []
+        try:
+            yield self._captured
+        finally:
+            self._captured = outer
+
     def forward(self, obs: dict[str, torch.Tensor], graph_state: dict[str, torch.Tensor], masks: torch.Tensor,
                 with_aux: bool = False, goal_index: torch.Tensor | None = None):
         """-> (visual embedding (B, hidden), distillation loss or None, new graph state).
@@ -95,6 +109,8 @@ class GoalFusionEncoder(nn.Module):
             gs.append(g)
             w1, t2 = fusion.goal_terms(g)
             u = fusion.apply_terms(u, None if w1 is None else spread(w1), spread(t2))
+            if self._captured is not None:
+                self._captured.append(u)
         aux = None
         if with_aux and self.distill is not None:
             aux = self.distill_coef * self.distill(pre_u, [spread(x) for x in gs])

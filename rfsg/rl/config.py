@@ -132,6 +132,11 @@ class PretrainConfig:
     """Training observations (not goals) shifted by up to this many pixels (replicated edges)."""
     augment_jitter: float = 0.0
     """Training observations (not goals): brightness and per-channel gain drawn from 1 +- this."""
+    covis_coef: float = 0.0
+    """Weight of the dense co-visibility target (0: off): a 1x1 conv on the goal-guided map of the third
+    stage predicts, per 16 x 16 px cell of the observation, whether it shows an object that is also in
+    view in the goal image (binary cross-entropy over the cells), so that the fusion learns where in
+    the view the goal's contents lie. The head is training-only: the policy's weights keep their shape."""
     max_distance: float = 8.0
     """Pairs farther apart than this (geodesic metres) are not drawn."""
     stop_fraction: float = 0.35
@@ -171,6 +176,8 @@ class PretrainConfig:
                               f"{self.landmark_per_goal}, {self.augment_jitter}")
         if not 0.0 <= self.stop_fraction <= 1.0:
             raise ConfigError(f"'pretrain.stop_fraction' must lie in [0, 1], got {self.stop_fraction}")
+        if self.covis_coef < 0:
+            raise ConfigError(f"'pretrain.covis_coef' must be >= 0, got {self.covis_coef}")
 
 
 @dataclass

@@ -57,6 +57,8 @@ class ViewPairs:
     action: np.ndarray      # like dist, int8: the shortest-path expert's action from the observation pose
     dist_start: np.ndarray  # (G + 1,)
     visible: np.ndarray     # like dist, bool: the goal position in view from the observation pose (rfsg.envs.visibility)
+    obs_cells: np.ndarray   # (N, C, C) uint8: per cell of 16 x 16 px, the object id covering >= COVIS_COVER of it, else 0
+    goal_objects: np.ndarray  # (G, 256) bool: the object ids in view in each goal image (>= env.det_min_pixels pixels)
 
     def save(self, path: str | Path) -> None:
         path = Path(path)
@@ -81,7 +83,8 @@ class ViewPairs:
                    np.concatenate([p.goal_scene + o for p, o in zip(parts, scene_off)]),
                    np.concatenate([p.dist for p in parts]), np.concatenate([p.action for p in parts]),
                    np.concatenate([[0]] + [p.dist_start[1:] + o for p, o in zip(parts, dist_off)]),
-                   np.concatenate([p.visible for p in parts]))
+                   np.concatenate([p.visible for p in parts]), np.concatenate([p.obs_cells for p in parts]),
+                   np.concatenate([p.goal_objects for p in parts]))
 
     def distances(self, g: int) -> np.ndarray:
         return self.dist[self.dist_start[g]:self.dist_start[g + 1]]
@@ -96,6 +99,15 @@ class ViewPairs:
             seg = self.visible[self.dist_start[g]:self.dist_start[g + 1]]
             out[i * k:(i + 1) * k] = seg[rows - self.obs_start[self.goal_scene[g]]]
         return out
+
+    def covisibility(self, goal_ids: np.ndarray, obs_rows: np.ndarray) -> np.ndarray:
+        """(M * K, C, C) float32 for goals ``goal_ids`` with K rows each: 1 where the observation's cell
+        shows an object that is also in view in the goal image (ids are per scene, and a pair never
+        leaves its scene). It says where in the view the goal's contents lie."""
+        k = len(obs_rows) // len(goal_ids)
+        cells = self.obs_cells[obs_rows].astype(np.int64)
+        objects = np.repeat(self.goal_objects[goal_ids], k, axis=0)  # (M * K, 256)
+        return ((cells > 0) & np.take_along_axis(objects, cells.reshape(len(cells), -1), 1).reshape(cells.shape)).astype(np.float32)
 
     def actions(self, g: int, obs_rows: np.ndarray) -> np.ndarray:
         """The expert's action at observation rows ``obs_rows`` towards goal ``g`` -> (K,) int64."""
@@ -117,6 +129,24 @@ LANDMARK_RANGE = (2.0, 4.0)
 """Geodesic metres of the ``pretrain.landmark_per_goal`` views that face the goal position from afar."""
 RENDER_CHUNK = 25
 """Scenes per render task; each chunk has its own seed, so the views do not depend on the worker count."""
+COVIS_CELL = 16
+"""Pixels per side of a co-visibility cell: the stride of the third ResNet9 stage, whose map the head reads."""
+COVIS_COVER = 0.25
+"""Share of a cell's pixels an object must cover to be that cell's object."""
+COVIS_STAGE = 2
+"""The stage (0-based) whose goal-guided map u_3 the co-visibility head reads."""
+
+
+def cell_objects(ids: np.ndarray, cell: int = COVIS_CELL, cover: float = COVIS_COVER) -> np.ndarray:
+    """(H, W) object ids (0 = no object) -> (H / cell, W / cell) uint8: the most frequent object id of each
+    cell if it covers at least ``cover`` of it, else 0."""
+    h, w = ids.shape
+    blocks = ids.reshape(h // cell, cell, w // cell, cell).transpose(0, 2, 1, 3).reshape(-1, cell * cell)
+    counts = np.stack([np.bincount(b, minlength=256) for b in blocks])
+    counts[:, 0] = 0
+    best = counts.argmax(1)
+    best[counts.max(1) < cover * cell * cell] = 0
+    return best.reshape(h // cell, w // cell).astype(np.uint8)
 
 
 def render_view_pairs(cfg, split: str, num_scenes: int, seed: int, workers: int = 1) -> ViewPairs:
@@ -148,8 +178,10 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
     env = ImageNavEnv(config=ec, split=split, supervision=False, detections=False)
 
     def render(x, z, heading):
+        """-> (RGB, object ids) of the view; the ids are the stencil pass the detections read."""
         env.agent.pos, env.agent.dir = np.array([x, 0.0, z]), heading
-        return env.render_obs().copy()
+        rgb = env.render_obs().copy()
+        return rgb, env.obs_fb.read_ids().copy()
 
     def expert(field_, goal_dir, x, z, heading):
         """The env's oracle_action at a pose with no visit history (the first step of an episode)."""
@@ -159,7 +191,7 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
         return env.oracle_action(ec.expert_stop_distance or None)
 
     obs, obs_pose, obs_start, goals, goal_pose, goal_scene = [], [], [0], [], [], []
-    dist, action, dist_start, visible = [], [], [0], []
+    dist, action, dist_start, visible, obs_cells, goal_objects = [], [], [0], [], [], []
     try:
         for s, index in enumerate(indices):
             scene = scene_of(ec.version, split, index)
@@ -193,13 +225,19 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
             for x, z in free[rng.choice(len(free), pc.far_per_scene, replace=False)]:
                 poses.append((x, z, rng.uniform(-math.pi, math.pi)))
             walls = scene.wall_segments()
-            obs += [render(*p) for p in poses]
+            for p in poses:
+                rgb, ids = render(*p)
+                obs.append(rgb)
+                obs_cells.append(cell_objects(ids))
             obs_pose += poses
             obs_start.append(len(obs))
             for pose, field_ in scene_goals:
                 goal_pose.append(pose)
                 goal_scene.append(s)
-                goals.append(render(*pose))
+                rgb, ids = render(*pose)
+                goals.append(rgb)
+                goal_objects.append(np.bincount(ids.ravel(), minlength=256) >= ec.det_min_pixels)
+                goal_objects[-1][0] = False
                 dist.append(np.array([field_.lookup(x, z) for x, z, _ in poses], np.float32))
                 action.append(np.array([expert(field_, pose[2], *p) for p in poses], np.int8))
                 visible.append(np.array([sees(walls, (x, z), h, np.array([pose[:2]]), ec.hfov)[0] for x, z, h in poses]))
@@ -208,7 +246,7 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
         env.close()
     return ViewPairs(np.stack(obs), np.array(obs_pose, np.float32), np.array(obs_start), np.stack(goals),
                      np.array(goal_pose, np.float32), np.array(goal_scene), np.concatenate(dist), np.concatenate(action),
-                     np.array(dist_start), np.concatenate(visible))
+                     np.array(dist_start), np.concatenate(visible), np.stack(obs_cells), np.stack(goal_objects))
 
 
 def sample_batch(pairs: ViewPairs, rng: np.random.Generator, batch_goals: int, obs_per_goal: int,
@@ -260,10 +298,11 @@ def augment(rgb: torch.Tensor, generator: torch.Generator, shift: int, jitter: f
     return x.clamp(0, 255).round().to(torch.uint8).permute(0, 2, 3, 1).contiguous()
 
 
-def pair_predictions(policy, pairs: ViewPairs, goal_ids, rows, device, transform=None):
+def pair_predictions(policy, pairs: ViewPairs, goal_ids, rows, device, transform=None, covis_head=None):
     """Each pair as the first step of an episode (zero GRU state, no previous action), for goals
     ``goal_ids`` with K rows each -> (supervision head (M * K, 6), action logits (M * K, A), the
-    policy's auxiliary loss or None). ``transform`` maps the observation images (not the goals)."""
+    policy's auxiliary loss or None, co-visibility logits (M * K, C, C) or None without ``covis_head``).
+    ``transform`` maps the observation images (not the goals)."""
     k = len(rows) // len(goal_ids)
     rgb = torch.from_numpy(pairs.obs[rows])
     obs = {"rgb": (rgb if transform is None else transform(rgb)).to(device),
@@ -272,9 +311,18 @@ def pair_predictions(policy, pairs: ViewPairs, goal_ids, rows, device, transform
     state = policy.initial_state(len(rows), device)
     masks = torch.zeros(len(rows), 1, device=device)
     prev = torch.zeros(len(rows), 1, dtype=torch.long, device=device)
-    x, aux, _, visual = policy._core_input(obs, state, prev, masks, policy.training, goal_index)
+    with policy.encoder.capture_stages() as maps:
+        x, aux, _, visual = policy._core_input(obs, state, prev, masks, policy.training, goal_index)
     out, _ = policy.core.step(x, state["rnn"], masks)
-    return policy.supervision(visual), policy.action_logits(out, visual), aux
+    covis = None if covis_head is None else covis_head(maps[COVIS_STAGE]).squeeze(1)
+    return policy.supervision(visual), policy.action_logits(out, visual), aux, covis
+
+
+def covis_head_for(policy, device) -> torch.nn.Module:
+    """The training-only 1x1 conv of ``pretrain.covis_coef`` on the stage's goal-guided map."""
+    from rfsg.models.resnet import STAGE_CHANNELS
+
+    return torch.nn.Conv2d(STAGE_CHANNELS[COVIS_STAGE], 1, 1).to(device)
 
 
 AHEAD = math.radians(15.0)
@@ -318,25 +366,38 @@ def _pair_metrics(p: torch.Tensor, t: torch.Tensor, visible: torch.Tensor, agree
 
 @torch.no_grad()
 def evaluate_pairs(policy, pairs: ViewPairs, batches, device, success_distance: float,
-                   controls: bool = True) -> dict[str, float]:
+                   controls: bool = True, covis_head=None) -> dict[str, float]:
     """Held-out metrics: distance and position MAE (m), heading error (deg), STOP-success ROC-AUC and
     accuracy, the agreement of the greedy first action with the expert's, and the 3-class direction
     accuracy (left / ahead / right of the goal position, on the pairs whose goal is in view) beside its
-    majority rate. With ``controls`` the same under ``wrong_goal/``, each goal image replaced by one of
-    another scene: what the metrics reach without the goal."""
+    majority rate; with ``covis_head`` the ROC-AUC of its cells against the true goal's co-visibility
+    (``covis_auc``), and over the cells that show an object only (``covis_object_auc``: which objects
+    are the goal's, where "is there an object" cannot help). With ``controls`` the same under
+    ``wrong_goal/``, each goal image replaced by one of another scene: what the metrics reach without
+    the goal."""
+    from rfsg.detect.encoder_eval import roc_auc
+
     was_training = policy.training
     policy.eval()
     out = {}
     for prefix, swap in (("", False), ("wrong_goal/", True)) if controls else (("", False),):
-        preds, targets, agree, visible = [], [], [], []
+        preds, targets, agree, visible, covis, covis_true, objects = [], [], [], [], [], [], []
         for goal_ids, rows, labels, actions in batches:
             shown = _wrong_goals(pairs, goal_ids) if swap else goal_ids
-            sup, logits, _ = pair_predictions(policy, pairs, shown, rows, device)
+            sup, logits, _, cv = pair_predictions(policy, pairs, shown, rows, device, covis_head=covis_head)
             preds.append(sup.float().cpu())
             targets.append(torch.from_numpy(labels))
             agree.append(logits.argmax(-1).cpu() == torch.from_numpy(actions))
             visible.append(torch.from_numpy(pairs.visibility(goal_ids, rows)))
+            if cv is not None:
+                covis.append(cv.float().cpu().flatten())
+                covis_true.append(torch.from_numpy(pairs.covisibility(goal_ids, rows)).flatten() > 0.5)
+                objects.append(torch.from_numpy(pairs.obs_cells[rows]).flatten() > 0)
         m = _pair_metrics(torch.cat(preds), torch.cat(targets), torch.cat(visible), torch.cat(agree))
+        if covis:
+            c, t, o = torch.cat(covis).numpy(), torch.cat(covis_true).numpy(), torch.cat(objects).numpy()
+            m["covis_auc"] = roc_auc(c[t], c[~t]) if t.any() and (~t).any() else math.nan
+            m["covis_object_auc"] = roc_auc(c[t & o], c[~t & o]) if (t & o).any() and (~t & o).any() else math.nan
         out.update({f"{prefix}{k}": v for k, v in m.items()})
     policy.train(was_training)
     return out
@@ -397,12 +458,16 @@ def pretrain(cfg, resume: bool = False) -> Path:
                                 pc.visible_fraction) for _ in range(pc.eval_batches)]
 
     policy = build_policy(cfg, device=device).train()
-    optimizer = torch.optim.Adam(policy.parameters(), lr=pc.lr, eps=cfg.ppo.eps)
+    covis_head = covis_head_for(policy, device) if pc.covis_coef else None
+    trained = list(policy.parameters()) + (list(covis_head.parameters()) if covis_head is not None else [])
+    optimizer = torch.optim.Adam(trained, lr=pc.lr, eps=cfg.ppo.eps)
     counters = {"update": 0, "frames": 0, "pairs": 0, "wall_time": 0.0}
     saved = run_checkpoint(ckpt_dir, cfg, resume, policy, device)
     if saved is not None:
         optimizer.load_state_dict(saved["optimizer"])
         counters.update(saved["counters"])
+        if covis_head is not None:
+            covis_head.load_state_dict(saved["covis_head"])
     elif cfg.train.init_from:
         init_policy(policy, cfg.train)
     (run_dir / "config.yaml").write_text(yaml.safe_dump(config_to_dict(cfg), sort_keys=False))
@@ -412,6 +477,8 @@ def pretrain(cfg, resume: bool = False) -> Path:
     def save() -> Path:
         payload = {"model": policy.state_dict(), "optimizer": optimizer.state_dict(), "config": config_to_dict(cfg),
                    "counters": dict(counters), "git_revision": ckpt_io.git_revision()}
+        if covis_head is not None:  # training-only: beside the policy's weights, not in them
+            payload["covis_head"] = covis_head.state_dict()
         return ckpt_io.save_checkpoint(payload, ckpt_dir, int(counters["update"]), cfg.train.keep_checkpoints)
 
     path = ckpt_dir / "latest.pt"
@@ -429,9 +496,12 @@ def pretrain(cfg, resume: bool = False) -> Path:
         if pc.augment_shift or pc.augment_jitter:
             gen = torch.Generator().manual_seed(cfg.seed * 1_000_003 + step)
             transform = lambda rgb, gen=gen: augment(rgb, gen, pc.augment_shift, pc.augment_jitter)  # noqa: E731
-        pred, logits, aux = pair_predictions(policy, train_pairs, goal_ids, rows, device, transform)
+        pred, logits, aux, covis = pair_predictions(policy, train_pairs, goal_ids, rows, device, transform, covis_head)
         mask = torch.from_numpy(train_pairs.visibility(goal_ids, rows)).to(device) if pc.mask_direction else None
         losses = supervision_loss(pred, torch.from_numpy(labels).to(device), mask)
+        if covis is not None:
+            target = torch.from_numpy(train_pairs.covisibility(goal_ids, rows)).to(device)
+            losses["covis"] = pc.covis_coef * F.binary_cross_entropy_with_logits(covis.float(), target)
         if pc.action_coef:
             losses["action"] = pc.action_coef * F.cross_entropy(logits.float(), torch.from_numpy(actions).to(device))
         if aux is not None:
@@ -441,7 +511,7 @@ def pretrain(cfg, resume: bool = False) -> Path:
             raise FloatingPointError(f"pretraining loss is {loss.item()} at step {step}: lower pretrain.lr")
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
-        torch.nn.utils.clip_grad_norm_(policy.parameters(), cfg.ppo.max_grad_norm)
+        torch.nn.utils.clip_grad_norm_(trained, cfg.ppo.max_grad_norm)
         optimizer.step()
         now = time.time()
         counters["wall_time"] += now - t_last
@@ -453,7 +523,8 @@ def pretrain(cfg, resume: bool = False) -> Path:
         done = counters["update"]
         if done % pc.eval_interval == 0 or done == pc.steps:
             values = {f"loss/{k}": v / pc.eval_interval for k, v in running.items()}
-            values.update({f"val/{k}": v for k, v in evaluate_pairs(policy, val_pairs, val_batches, device, sd).items()})
+            values.update({f"val/{k}": v for k, v in evaluate_pairs(policy, val_pairs, val_batches, device, sd,
+                                                                              covis_head=covis_head).items()})
             values["perf/pairs_per_s"] = counters["pairs"] / max(counters["wall_time"], 1e-9)
             log.scalars(done, int(counters["pairs"]), values)
             print(f"step {done}/{pc.steps} " + " ".join(f"{k.split('/', 1)[1]} {v:.3f}" for k, v in values.items()), flush=True)

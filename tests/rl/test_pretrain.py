@@ -147,12 +147,14 @@ def view_cache(tmp_path_factory):
     return tmp_path_factory.mktemp("view_cache")
 
 
-def test_pretraining_resumes_exactly(tmp_path, view_cache):
-    """A run killed after 4 steps and resumed ends with the same weights as one that ran 8 steps straight."""
+@pytest.mark.parametrize("covis", [0.0, 1.0])
+def test_pretraining_resumes_exactly(tmp_path, view_cache, covis):
+    """A run killed after 4 steps and resumed ends with the same weights as one that ran 8 steps straight,
+    the co-visibility head's too."""
     from rfsg.rl.checkpoint import load_checkpoint
 
     common = ["pretrain.steps=8", "pretrain.eval_interval=4", "pretrain.checkpoint_interval=4",
-              "pretrain.lr=2e-3", f"pretrain.cache_dir={view_cache}"]
+              "pretrain.lr=2e-3", f"pretrain.cache_dir={view_cache}", f"pretrain.covis_coef={covis}"]
     cfg = _cfg(tmp_path / "a", *common)
     straight = load_checkpoint(pretrain(cfg))
     # the same run killed between its checkpoints at steps 4 and 8: its latest.pt is the one of step 4
@@ -164,6 +166,9 @@ def test_pretraining_resumes_exactly(tmp_path, view_cache):
     assert resumed["counters"]["update"] == 8
     for k, v in straight["model"].items():
         torch.testing.assert_close(resumed["model"][k], v, rtol=0, atol=0, msg=k)
+    assert ("covis_head" in straight) == bool(covis)
+    for k, v in straight.get("covis_head", {}).items():
+        torch.testing.assert_close(resumed["covis_head"][k], v, rtol=0, atol=0, msg=k)
 
 
 LEARN_STEPS = 150
