@@ -17,13 +17,14 @@ import random
 import re
 import subprocess
 import tempfile
+import typing
 from pathlib import Path
 
 import numpy as np
 import torch
 from torch import nn
 
-from rfsg.config import ConfigError
+from rfsg.config import ConfigError, _merge, config_from_dict, config_to_dict, parse_overrides
 
 FORMAT = "rfsg-checkpoint-v1"
 _NUMBERED = re.compile(r"ckpt\.(\d+)\.pt$")
@@ -140,14 +141,27 @@ def _fp16_safe(key: str, value: torch.Tensor) -> bool:
     return bool(torch.isfinite(value.half()).all())
 
 
-def save_snapshot(src: str | Path, dst: str | Path, fp16: bool = True, card: dict | None = None) -> Path:
+SNAPSHOT_SETTINGS = ("model.stop_threshold", "model.stop_switch", "model.stop_gate")
+"""Config keys a snapshot may set (``rfsg snapshot --set``): how the policy reads heads it already has,
+chosen after training (the switch's threshold tuned on val), never what the weights mean."""
+
+
+def save_snapshot(src: str | Path, dst: str | Path, fp16: bool = True, card: dict | None = None,
+                  settings: typing.Sequence[str] = ()) -> Path:
     """A weights-only copy of a training checkpoint for shipping: the model (fp16 floats with
-    ``fp16``), its config, counters and git revision, plus a ``card`` dict (the model card).
+    ``fp16``), its config with the ``key=value`` ``settings`` (keys of SNAPSHOT_SETTINGS) applied,
+    counters and git revision, plus a ``card`` dict (the model card).
     ``torch.load(dst, weights_only=True)`` loads it; ``load_policy`` and ``--init-from`` read it."""
     ckpt = load_checkpoint(src)
     model = {k: (v.half() if fp16 and _fp16_safe(k, v) else v) for k, v in ckpt["model"].items()}
     payload = {k: ckpt[k] for k in SNAPSHOT_KEYS if k in ckpt}
     payload["model"] = model
+    if settings:
+        bad = sorted({item.split("=", 1)[0] for item in settings} - set(SNAPSHOT_SETTINGS))
+        if bad:
+            raise ConfigError(f"rfsg snapshot --set: {', '.join(bad)} would change what the weights mean; a "
+                              f"snapshot may set only {', '.join(SNAPSHOT_SETTINGS)}")
+        payload["config"] = config_to_dict(config_from_dict(_merge(payload["config"], parse_overrides(settings))))
     payload["counters"] = {k: float(v) for k, v in payload.get("counters", {}).items()}
     if card is not None:
         payload["card"] = card

@@ -59,6 +59,9 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, help="destination .pt, e.g. rfsg/data/checkpoints/film_64.pt")
     p.add_argument("--command", help="the command that reproduces the run, recorded in the model card")
     p.add_argument("--fp32", action="store_true", help="keep float32 weights (default: fp16)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="an evaluation setting chosen after training, written into the shipped config, e.g. "
+                   "model.stop_threshold=0.15 (only model.stop_threshold, model.stop_switch, model.stop_gate)")
     p.set_defaults(func=_snapshot)
 
 
@@ -76,8 +79,8 @@ def _snapshot(args) -> int:
             "wall_clock_s": round(float(c.get("wall_time", 0.0)), 1), "git_revision": ckpt.get("git_revision", ""),
             "machine": ", ".join(x for x in (platform.machine(), platform.processor(), f"{os.cpu_count()} CPUs",
                                              f"torch {torch.__version__}") if x),
-            "command": args.command or "", "fp16": not args.fp32}
-    path = save_snapshot(args.checkpoint, args.out, fp16=not args.fp32, card=card)
+            "command": args.command or "", "fp16": not args.fp32, "settings": list(args.set)}
+    path = save_snapshot(args.checkpoint, args.out, fp16=not args.fp32, card=card, settings=args.set)
     print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB): {card['frames']} frames, {card['wall_clock_s']} s")
     return 0
 

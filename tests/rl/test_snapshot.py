@@ -79,3 +79,26 @@ def test_training_continues_from_a_snapshot(tmp_path):
     after = torch.load(cont / "ckpt/latest.pt", weights_only=False)
     assert after["counters"]["skipped_updates"] == 0
     assert all(torch.isfinite(v).all() for v in after["model"].values() if v.is_floating_point())
+
+
+def test_snapshot_sets_an_evaluation_setting_and_refuses_a_weight_setting(tmp_path):
+    """--set model.stop_threshold=0.15 reaches the loaded policy; --set model.fusion=rfsg is refused, naming
+    the keys it may set, and writes nothing."""
+    from rfsg.config import ConfigError, config_to_dict, load_config
+    from rfsg.models import build_policy
+    from rfsg.rl.checkpoint import capture_rng, load_policy, save_checkpoint, save_snapshot
+
+    cfg = load_config(None, ["env.resolution=64", "device=cpu", "model.fusion=film", "model.scene_graph=false",
+                             "model.supervision=true", "model.stop_switch=true"])
+    policy = build_policy(cfg, device="cpu")
+    ckpt = save_checkpoint({"model": policy.state_dict(), "config": config_to_dict(cfg), "optimizer": {},
+                            "counters": {}, "rng": capture_rng(), "git_revision": "test"}, tmp_path / "ckpt", 1, 1)
+    snap = save_snapshot(ckpt, tmp_path / "snap.pt", settings=["model.stop_threshold=0.15"])
+    loaded, loaded_cfg = load_policy(snap, "cpu")
+    assert loaded_cfg.model.stop_threshold == 0.15 and loaded.stop_threshold == 0.15 and loaded.stop_switch
+    assert cfg.model.stop_threshold == 0.5  # the source's own
+    with pytest.raises(ConfigError, match="model.fusion would change what the weights mean.*model.stop_threshold"):
+        save_snapshot(ckpt, tmp_path / "bad.pt", settings=["model.fusion=rfsg"])
+    with pytest.raises(ConfigError, match="stop_threshold"):
+        save_snapshot(ckpt, tmp_path / "bad.pt", settings=["model.stop_threshold=1.5"])
+    assert not (tmp_path / "bad.pt").exists()
