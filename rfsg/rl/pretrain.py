@@ -318,7 +318,7 @@ def pair_predictions(policy, pairs: ViewPairs, goal_ids, rows, device, transform
     return policy.supervision(visual), policy.action_logits(out, visual), aux, covis
 
 
-def covis_head_for(policy, device) -> torch.nn.Module:
+def make_covis_head(device) -> torch.nn.Module:
     """The training-only 1x1 conv of ``pretrain.covis_coef`` on the stage's goal-guided map."""
     from rfsg.models.resnet import STAGE_CHANNELS
 
@@ -458,7 +458,7 @@ def pretrain(cfg, resume: bool = False) -> Path:
                                 pc.visible_fraction) for _ in range(pc.eval_batches)]
 
     policy = build_policy(cfg, device=device).train()
-    covis_head = covis_head_for(policy, device) if pc.covis_coef else None
+    covis_head = make_covis_head(device) if pc.covis_coef else None
     trained = list(policy.parameters()) + (list(covis_head.parameters()) if covis_head is not None else [])
     optimizer = torch.optim.Adam(trained, lr=pc.lr, eps=cfg.ppo.eps)
     counters = {"update": 0, "frames": 0, "pairs": 0, "wall_time": 0.0}

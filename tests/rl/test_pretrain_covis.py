@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from rfsg.config import load_config
-from rfsg.rl.pretrain import (COVIS_CELL, ViewPairs, cell_objects, covis_head_for, evaluate_pairs, pair_predictions,
+from rfsg.rl.pretrain import (COVIS_CELL, ViewPairs, cell_objects, make_covis_head, evaluate_pairs, pair_predictions,
                               pretrain, render_view_pairs, sample_batch)
 
 TINY = ["env.version=v1", "env.resolution=64", "env.num_actions=4", "env.detections=false", "model.fusion=film",
@@ -78,7 +78,7 @@ def test_capture_stages_yields_each_stage_map_inside_the_block_only(pairs):
             visual, *_ = policy.encoder(obs, {}, masks)
         policy.encoder(obs, {}, masks)  # outside the block: nothing captured
         *_, covis = pair_predictions(policy, pairs, np.array([0]), np.arange(4), "cpu",
-                                     covis_head=covis_head_for(policy, "cpu"))
+                                     covis_head=make_covis_head("cpu"))
     assert [tuple(m.shape) for m in maps] == [(4, 32, 16, 16), (4, 64, 8, 8), (4, 128, 4, 4), (4, 256, 2, 2)]
     assert policy.encoder._captured is None and covis.shape == (4, 4, 4)
 
@@ -100,9 +100,9 @@ def test_the_covis_head_learns_the_map_beyond_objectness(tmp_path):
     batches = [sample_batch(train_pairs, np.random.default_rng(100 + i), 4, 4, 0.35, 1.0, 8.0) for i in range(12)]
     policy = build_policy(cfg, device="cpu")
     torch.manual_seed(0)
-    fresh = evaluate_pairs(policy, train_pairs, batches, "cpu", 1.0, covis_head=covis_head_for(policy, "cpu"))
+    fresh = evaluate_pairs(policy, train_pairs, batches, "cpu", 1.0, covis_head=make_covis_head("cpu"))
     policy.load_state_dict(saved["model"])
-    head = covis_head_for(policy, "cpu")
+    head = make_covis_head("cpu")
     head.load_state_dict(saved["covis_head"])
     after = evaluate_pairs(policy, train_pairs, batches, "cpu", 1.0, covis_head=head)
     assert after["covis_auc"] > 0.75 and abs(fresh["covis_auc"] - 0.5) < 0.2, (after["covis_auc"], fresh["covis_auc"])
