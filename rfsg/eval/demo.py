@@ -14,9 +14,10 @@ from pathlib import Path
 
 import rfsg
 
-DEMO_CHECKPOINTS = ("rfsg/data/checkpoints/rfsg_il_64_v1.pt", "rfsg/data/checkpoints/film_pt_il_64_v1.pt")
-"""The trained agents shipped in the repository (resolved inside the installed package), RFSG first: the
-demo plays each one that is there, and records the video of the first."""
+DEMO_CHECKPOINTS = ("rfsg/data/checkpoints/film_grounded_64_v1.pt", "rfsg/data/checkpoints/rfsg_il_64_v1.pt",
+                    "rfsg/data/checkpoints/film_pt_il_64_v1.pt")
+"""The trained agents shipped in the repository (resolved inside the installed package), the best first
+(test SR, docs/results.md): the demo plays each one that is there, and records the video of the first."""
 DEMO_CHECKPOINT = DEMO_CHECKPOINTS[0]
 
 
