@@ -104,10 +104,9 @@ class ViewPairs:
         """(M * K, C, C) float32 for goals ``goal_ids`` with K rows each: 1 where the observation's cell
         shows an object that is also in view in the goal image (ids are per scene, and a pair never
         leaves its scene). It says where in the view the goal's contents lie."""
-        k = len(obs_rows) // len(goal_ids)
-        cells = self.obs_cells[obs_rows].astype(np.int64)
-        objects = np.repeat(self.goal_objects[goal_ids], k, axis=0)  # (M * K, 256)
-        return ((cells > 0) & np.take_along_axis(objects, cells.reshape(len(cells), -1), 1).reshape(cells.shape)).astype(np.float32)
+        goal = np.repeat(goal_ids, len(obs_rows) // len(goal_ids))[:, None, None]
+        cells = self.obs_cells[obs_rows]
+        return ((cells > 0) & self.goal_objects[goal, cells]).astype(np.float32)
 
     def actions(self, g: int, obs_rows: np.ndarray) -> np.ndarray:
         """The expert's action at observation rows ``obs_rows`` towards goal ``g`` -> (K,) int64."""
@@ -142,7 +141,8 @@ def cell_objects(ids: np.ndarray, cell: int = COVIS_CELL, cover: float = COVIS_C
     cell if it covers at least ``cover`` of it, else 0."""
     h, w = ids.shape
     blocks = ids.reshape(h // cell, cell, w // cell, cell).transpose(0, 2, 1, 3).reshape(-1, cell * cell)
-    counts = np.stack([np.bincount(b, minlength=256) for b in blocks])
+    n = len(blocks)  # one bincount over all cells: cell i counts in bins 256 i .. 256 i + 255
+    counts = np.bincount((blocks + 256 * np.arange(n)[:, None]).ravel(), minlength=256 * n).reshape(n, 256)
     counts[:, 0] = 0
     best = counts.argmax(1)
     best[counts.max(1) < cover * cell * cell] = 0

@@ -8,13 +8,7 @@ import torch
 
 from rfsg.config import ConfigError, load_config
 from rfsg.rl.pretrain import ViewPairs, evaluate_pairs, pretrain, render_view_pairs, sample_batch
-
-# Two v1 train scenes at 64 px, small enough to render in a few seconds.
-TINY = ["env.version=v1", "env.resolution=64", "env.num_actions=4", "env.detections=false", "model.fusion=film",
-        "model.scene_graph=false", "model.distill=false", "model.supervision=true", "train.num_threads=1",
-        "pretrain.scenes=2", "pretrain.val_scenes=1", "pretrain.goals_per_scene=3", "pretrain.near_per_goal=3",
-        "pretrain.far_per_scene=8", "pretrain.batch_goals=4", "pretrain.obs_per_goal=4", "pretrain.eval_batches=2",
-        "pretrain.warmup_steps=1"]
+from tests.rl.helpers import PRETRAIN_TINY as TINY
 
 
 @pytest.fixture(scope="module")

@@ -10,12 +10,9 @@ import torch
 from rfsg.config import load_config
 from rfsg.rl.pretrain import (COVIS_CELL, ViewPairs, cell_objects, make_covis_head, evaluate_pairs, pair_predictions,
                               pretrain, render_view_pairs, sample_batch)
+from tests.rl.helpers import PRETRAIN_TINY
 
-TINY = ["env.version=v1", "env.resolution=64", "env.num_actions=4", "env.detections=false", "model.fusion=film",
-        "model.scene_graph=false", "model.distill=false", "model.supervision=true", "train.num_threads=1",
-        "pretrain.scenes=2", "pretrain.val_scenes=1", "pretrain.goals_per_scene=3", "pretrain.near_per_goal=4",
-        "pretrain.far_per_scene=8", "pretrain.batch_goals=4", "pretrain.obs_per_goal=4", "pretrain.eval_batches=2",
-        "pretrain.warmup_steps=1"]
+TINY = [*PRETRAIN_TINY, "pretrain.near_per_goal=4"]  # two views within the success distance per goal
 
 
 @pytest.fixture(scope="module")
