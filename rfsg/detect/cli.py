@@ -40,6 +40,18 @@ def register(sub) -> None:
     export.add_argument("--version", default=None, choices=("v0", "v1"),
                         help="benchmark version of those views (default: the checkpoint's env.version)")
     export.set_defaults(func=_encoder_export)
+    tr = enc_sub.add_parser(
+        "train",
+        help="train a node encoder whose cosine says 'same place' (InfoNCE on rendered train views)",
+        description="Renders anchor/partner views of the train split (cached under detector.encoder.cache_dir), "
+        "trains a ResNet9 with InfoNCE on the cosine of F_Image, the other rooms of the same apartments "
+        "being the negatives, and reports the held-out ROC-AUC of rfsg encoder eval's protocol on val pairs "
+        "(rfsg.detect.encoder_train). Settings are detector.encoder.*; the report goes to OUT.json.",
+    )
+    tr.add_argument("--config", default=None, help="config YAML (default: built-in defaults)")
+    tr.add_argument("--out", required=True, help="where to write the node-encoder file")
+    tr.add_argument("overrides", nargs="*", help="section.key=value, e.g. detector.encoder.steps=500 env.resolution=64")
+    tr.set_defaults(func=_encoder_train)
     ev = enc_sub.add_parser(
         "eval",
         help="ROC-AUC of node-encoder cosine similarity: nearby views (< 1 m, < 45 deg) against other rooms",
@@ -101,6 +113,18 @@ def _encoder_export(args) -> int:
         print(f"mean feature over {len(frames)} {version} {args.center_split} views at {cfg.env.resolution} px")
     export_node_encoder(policy, args.out, source=str(Path(args.checkpoint).resolve()), frames=frames)
     print(f"wrote the node encoder of {args.checkpoint} to {args.out}; use it as model.node_encoder={args.out}")
+    return 0
+
+
+def _encoder_train(args) -> int:
+    from rfsg.config import load_config
+    from rfsg.detect.encoder_train import train_node_encoder
+
+    cfg = load_config(args.config, args.overrides)
+    report = train_node_encoder(cfg.detector.encoder, args.out, resolution=cfg.env.resolution, version=cfg.env.version)
+    print(f"wrote {args.out} (val ROC-AUC {report['curve'][0]['val_auc']:.3f} -> {report['curve'][-1]['val_auc']:.3f}); "
+          f"use it as model.node_encoder={args.out}; rfsg encoder eval {args.out} --resolution "
+          f"{cfg.env.resolution} reports it on test")
     return 0
 
 

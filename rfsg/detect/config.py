@@ -34,6 +34,51 @@ class DetectorTrainConfig:
 
 
 @dataclass
+class EncoderTrainConfig:
+    """``rfsg encoder train``: the scene graph's frozen node encoder, trained to tell places apart
+    (rfsg.detect.encoder_train). It lives beside the detector's settings because its CLI does."""
+
+    scenes: int = 400
+    """Multi-room scenes of the train split to render."""
+    pairs_per_scene: int = 32
+    """Anchor/partner view pairs per scene (same room, < 1 m, < 45 degrees, as rfsg encoder eval's positives)."""
+    seed: int = 0
+    """Seed of the poses (the render cache is keyed by it), the init and the batches."""
+    init_from: str = ""
+    """Start from a node-encoder file or a policy checkpoint's goal stream; empty = seeded random weights."""
+    steps: int = 1500
+    batch_scenes: int = 8
+    """Scenes per batch: the other rooms of the same apartment are the hard negatives."""
+    pairs_per_batch_scene: int = 16
+    temperature: float = 0.1
+    """InfoNCE temperature on the cosine of F_Image."""
+    lr: float = 1.0e-3
+    """Adam learning rate, cosine-decayed to 0 over the steps."""
+    augment_shift: int = 4
+    """Random translations of up to this many pixels on both views."""
+    val_pairs: int = 400
+    """val pairs of rfsg encoder eval's protocol for the held-out ROC-AUC."""
+    eval_interval: int = 250
+    center_pairs: int = 1000
+    """Training pairs whose mean feature and scale go into the file (model.node_center)."""
+    threads: int = 0
+    """torch threads; 0 = torch's default."""
+    cache_dir: str = "runs/encoder_views"
+    """Where the rendered views are kept (keyed by their recipe); empty = render every run."""
+
+    def validate(self) -> None:
+        if min(self.scenes, self.pairs_per_scene, self.steps, self.batch_scenes, self.pairs_per_batch_scene,
+               self.val_pairs, self.eval_interval, self.center_pairs) < 1:
+            raise ConfigError("'detector.encoder.*' counts (scenes, pairs_per_scene, steps, batch_scenes, "
+                              "pairs_per_batch_scene, val_pairs, eval_interval, center_pairs) must be >= 1")
+        if self.batch_scenes < 2:
+            raise ConfigError("'detector.encoder.batch_scenes' must be >= 2: the loss needs negatives")
+        if self.temperature <= 0 or self.lr <= 0 or self.augment_shift < 0 or self.threads < 0:
+            raise ConfigError("'detector.encoder.temperature' and 'lr' must be > 0, 'augment_shift' and "
+                              "'threads' >= 0")
+
+
+@dataclass
 class DetectorConfig:
     kind: Literal["simulator", "yolo"] = "simulator"
     """simulator: renderer ground truth with a noise model; yolo: an ultralytics model on the RGB frame."""
@@ -50,9 +95,12 @@ class DetectorConfig:
     """Torch device of the YOLO detector in the env worker processes: "cpu", "cuda", "cuda:1", ..."""
     train: DetectorTrainConfig = field(default_factory=DetectorTrainConfig)
     """``rfsg detector train`` settings."""
+    encoder: EncoderTrainConfig = field(default_factory=EncoderTrainConfig)
+    """``rfsg encoder train`` settings."""
 
     def validate(self) -> None:
         if not 0.0 <= self.conf_threshold <= 1.0 or not 0.0 <= self.iou_threshold <= 1.0:
             raise ConfigError("'detector.conf_threshold' and 'detector.iou_threshold' must lie in [0, 1]")
         if self.imgsz is not None and (self.imgsz <= 0 or self.imgsz % 32):
             raise ConfigError(f"'detector.imgsz' must be a positive multiple of 32, got {self.imgsz}")
+        self.encoder.validate()

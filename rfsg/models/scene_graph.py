@@ -119,17 +119,25 @@ def load_node_encoder(path: str | Path) -> NodeEncoder:
 
 def export_node_encoder(policy: nn.Module, path: str | Path, source: str = "",
                         frames: torch.Tensor | None = None) -> NodeEncoder:
-    """Write the goal stream of ``policy`` (and its normaliser statistics) as a node-encoder file;
+    """Write the goal stream of ``policy`` (and its normaliser statistics) as a node-encoder file
+    (:func:`save_node_encoder`). Returns the encoder as the file will load."""
+    enc = policy.encoder
+    goal = slice(3, 6)  # the normaliser runs over [rgb ; imagegoal]
+    return save_node_encoder(enc.goal.state_dict(), enc.normalizer._mean.view(-1)[goal],
+                             enc.normalizer._var.view(-1)[goal], path, source=source, frames=frames)
+
+
+def save_node_encoder(state_dict: dict, mean: torch.Tensor, var: torch.Tensor, path: str | Path,
+                      source: str = "", frames: torch.Tensor | None = None) -> NodeEncoder:
+    """Write a ResNet9's ``state_dict`` and its input statistics as a node-encoder file, atomically;
     with ``frames`` (uint8 (B, H, W, 3) benchmark views) also their mean feature ``feature_mean`` and
     the RMS per element of the features minus it, ``feature_scale``.
     Returns the encoder as the file will load."""
-    enc = policy.encoder
-    goal = slice(3, 6)  # the normaliser runs over [rgb ; imagegoal]
     data = {
         "format": NODE_ENCODER_FORMAT,
-        "state_dict": {k: v.detach().cpu().clone() for k, v in enc.goal.state_dict().items()},
-        "mean": enc.normalizer._mean.detach().cpu().view(-1)[goal].clone(),
-        "var": enc.normalizer._var.detach().cpu().view(-1)[goal].clone(),
+        "state_dict": {k: v.detach().cpu().clone() for k, v in state_dict.items()},
+        "mean": torch.as_tensor(mean).detach().cpu().view(-1).clone(),
+        "var": torch.as_tensor(var).detach().cpu().view(-1).clone(),
         "source": source,
     }
     encoder = NodeEncoder(data["mean"], data["var"])

@@ -67,3 +67,22 @@ def test_shipped_node_encoder_beats_the_random_encoder_on_the_same_pairs(tmp_pat
     encoder.center = False
     raw = pair_cosines(encoder, images)
     assert raw.min() > 0.99 and np.std(raw) < 0.01  # why the centring: raw cosines are all about 1
+
+
+PLACE = "rfsg/data/encoders/node_place_v1_64.pt"
+PLACE_AUC = 0.9
+"""Issue 23's bar for a node encoder on the v1 test pairs. Measured on 2,000 pairs (seed 0,
+docs/data/encoder_eval_place_v1_test_64.json): 0.992 centred and raw, against 0.870 for random weights."""
+
+
+def test_place_trained_node_encoder_tells_places_apart():
+    """rfsg encoder train's encoder (configs/encoder/node_place_v1_64.yaml) on the same 400 test pairs:
+    ROC-AUC >= 0.9 where the random encoder, raw or standardised, stays below it (negative controls),
+    and its centred cosines spread (the adjacency is not a constant matrix)."""
+    torch.set_num_threads(1)
+    encoder = load_node_encoder(PLACE)
+    images, labels, _ = render_pairs("test", PAIRS, 64, seed=3, version="v1")
+    place = stats(encoder, images, labels)
+    assert place["auc"] >= PLACE_AUC and place["std"] > 0.2 and place["gap"] > 0.5, (place["auc"], place["gap"])
+    for control in (random_node_encoder(0), standardised_random_encoder()):
+        assert stats(control, images, labels)["auc"] < PLACE_AUC
