@@ -137,6 +137,10 @@ class PretrainConfig:
     stage predicts, per 16 x 16 px cell of the observation, whether it shows an object that is also in
     view in the goal image (binary cross-entropy over the cells), so that the fusion learns where in
     the view the goal's contents lie. The head is training-only: the policy's weights keep their shape."""
+    inview_coef: float = 0.0
+    """Weight of the in-view target (0: off): a linear layer on the fused embedding (what the supervision
+    head and the STOP switch read) predicts whether the goal position is in view from the observation
+    (binary cross-entropy; rfsg.envs.visibility), reported as the held-out in-view AUC. Training-only."""
     max_distance: float = 8.0
     """Pairs farther apart than this (geodesic metres) are not drawn."""
     stop_fraction: float = 0.35
@@ -176,8 +180,9 @@ class PretrainConfig:
                               f"{self.landmark_per_goal}, {self.augment_jitter}")
         if not 0.0 <= self.stop_fraction <= 1.0:
             raise ConfigError(f"'pretrain.stop_fraction' must lie in [0, 1], got {self.stop_fraction}")
-        if self.covis_coef < 0:
-            raise ConfigError(f"'pretrain.covis_coef' must be >= 0, got {self.covis_coef}")
+        if self.covis_coef < 0 or self.inview_coef < 0:
+            raise ConfigError(f"'pretrain.covis_coef' and 'pretrain.inview_coef' must be >= 0, got "
+                              f"{self.covis_coef} and {self.inview_coef}")
 
 
 @dataclass

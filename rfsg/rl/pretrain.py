@@ -298,10 +298,11 @@ def augment(rgb: torch.Tensor, generator: torch.Generator, shift: int, jitter: f
     return x.clamp(0, 255).round().to(torch.uint8).permute(0, 2, 3, 1).contiguous()
 
 
-def pair_predictions(policy, pairs: ViewPairs, goal_ids, rows, device, transform=None, covis_head=None):
+def pair_predictions(policy, pairs: ViewPairs, goal_ids, rows, device, transform=None, heads=None):
     """Each pair as the first step of an episode (zero GRU state, no previous action), for goals
     ``goal_ids`` with K rows each -> (supervision head (M * K, 6), action logits (M * K, A), the
-    policy's auxiliary loss or None, co-visibility logits (M * K, C, C) or None without ``covis_head``).
+    policy's auxiliary loss or None, ``{name: logits}`` of the training-only ``heads``
+    (:func:`make_training_heads`): ``covis`` (M * K, C, C), ``inview`` (M * K,)).
     ``transform`` maps the observation images (not the goals)."""
     k = len(rows) // len(goal_ids)
     rgb = torch.from_numpy(pairs.obs[rows])
@@ -314,15 +315,28 @@ def pair_predictions(policy, pairs: ViewPairs, goal_ids, rows, device, transform
     with policy.encoder.capture_stages() as maps:
         x, aux, _, visual = policy._core_input(obs, state, prev, masks, policy.training, goal_index)
     out, _ = policy.core.step(x, state["rnn"], masks)
-    covis = None if covis_head is None else covis_head(maps[COVIS_STAGE]).squeeze(1)
-    return policy.supervision(visual), policy.action_logits(out, visual), aux, covis
+    extra = {}
+    if heads is not None and "covis" in heads:
+        extra["covis"] = heads["covis"](maps[COVIS_STAGE]).squeeze(1)
+    if heads is not None and "inview" in heads:
+        extra["inview"] = heads["inview"](visual).squeeze(-1)
+    return policy.supervision(visual), policy.action_logits(out, visual), aux, extra
 
 
-def make_covis_head(device) -> torch.nn.Module:
-    """The training-only 1x1 conv of ``pretrain.covis_coef`` on the stage's goal-guided map."""
+def make_training_heads(pc, policy, device) -> torch.nn.ModuleDict:
+    """The training-only heads that ``pc`` (``cfg.pretrain``) turns on, beside the policy's weights:
+
+    - ``covis`` (``covis_coef``): a 1x1 conv on the stage's goal-guided map, per-cell co-visibility;
+    - ``inview`` (``inview_coef``): a linear layer on the fused embedding that the supervision head
+      reads, "is the goal position in view from here" (issue 22 item 4's in-view target)."""
     from rfsg.models.resnet import STAGE_CHANNELS
 
-    return torch.nn.Conv2d(STAGE_CHANNELS[COVIS_STAGE], 1, 1).to(device)
+    heads = torch.nn.ModuleDict()
+    if pc.covis_coef:
+        heads["covis"] = torch.nn.Conv2d(STAGE_CHANNELS[COVIS_STAGE], 1, 1)
+    if pc.inview_coef:
+        heads["inview"] = torch.nn.Linear(policy.supervision.mlp[0].in_features, 1)
+    return heads.to(device)
 
 
 AHEAD = math.radians(15.0)
@@ -366,38 +380,45 @@ def _pair_metrics(p: torch.Tensor, t: torch.Tensor, visible: torch.Tensor, agree
 
 @torch.no_grad()
 def evaluate_pairs(policy, pairs: ViewPairs, batches, device, success_distance: float,
-                   controls: bool = True, covis_head=None) -> dict[str, float]:
+                   controls: bool = True, heads=None) -> dict[str, float]:
     """Held-out metrics: distance and position MAE (m), heading error (deg), STOP-success ROC-AUC and
     accuracy, the agreement of the greedy first action with the expert's, and the 3-class direction
     accuracy (left / ahead / right of the goal position, on the pairs whose goal is in view) beside its
-    majority rate; with ``covis_head`` the ROC-AUC of its cells against the true goal's co-visibility
-    (``covis_auc``), and over the cells that show an object only (``covis_object_auc``: which objects
-    are the goal's, where "is there an object" cannot help). With ``controls`` the same under
-    ``wrong_goal/``, each goal image replaced by one of another scene: what the metrics reach without
-    the goal."""
+    majority rate. With the training-only ``heads``: ``covis`` gives the ROC-AUC of its cells against
+    the true goal's co-visibility (``covis_auc``), and over the cells that show an object only
+    (``covis_object_auc``: which objects are the goal's, where "is there an object" cannot help);
+    ``inview`` the ROC-AUC of its logit for "the goal position is in view" (``inview_auc``). With
+    ``controls`` the same under ``wrong_goal/``, each goal image replaced by one of another scene: what
+    the metrics reach without the goal."""
     from rfsg.detect.encoder_eval import roc_auc
+
+    def auc(scores, truth):
+        return roc_auc(scores[truth], scores[~truth]) if truth.any() and (~truth).any() else math.nan
 
     was_training = policy.training
     policy.eval()
     out = {}
     for prefix, swap in (("", False), ("wrong_goal/", True)) if controls else (("", False),):
-        preds, targets, agree, visible, covis, covis_true, objects = [], [], [], [], [], [], []
+        preds, targets, agree, visible, covis, covis_true, objects, inview = [], [], [], [], [], [], [], []
         for goal_ids, rows, labels, actions in batches:
             shown = _wrong_goals(pairs, goal_ids) if swap else goal_ids
-            sup, logits, _, cv = pair_predictions(policy, pairs, shown, rows, device, covis_head=covis_head)
+            sup, logits, _, extra = pair_predictions(policy, pairs, shown, rows, device, heads=heads)
             preds.append(sup.float().cpu())
             targets.append(torch.from_numpy(labels))
             agree.append(logits.argmax(-1).cpu() == torch.from_numpy(actions))
             visible.append(torch.from_numpy(pairs.visibility(goal_ids, rows)))
-            if cv is not None:
-                covis.append(cv.float().cpu().flatten())
+            if "covis" in extra:
+                covis.append(extra["covis"].float().cpu().flatten())
                 covis_true.append(torch.from_numpy(pairs.covisibility(goal_ids, rows)).flatten() > 0.5)
                 objects.append(torch.from_numpy(pairs.obs_cells[rows]).flatten() > 0)
+            if "inview" in extra:
+                inview.append(extra["inview"].float().cpu())
         m = _pair_metrics(torch.cat(preds), torch.cat(targets), torch.cat(visible), torch.cat(agree))
         if covis:
             c, t, o = torch.cat(covis).numpy(), torch.cat(covis_true).numpy(), torch.cat(objects).numpy()
-            m["covis_auc"] = roc_auc(c[t], c[~t]) if t.any() and (~t).any() else math.nan
-            m["covis_object_auc"] = roc_auc(c[t & o], c[~t & o]) if (t & o).any() and (~t & o).any() else math.nan
+            m["covis_auc"], m["covis_object_auc"] = auc(c, t), auc(c[o], t[o])
+        if inview:
+            m["inview_auc"] = auc(torch.cat(inview).numpy(), torch.cat(visible).numpy())
         out.update({f"{prefix}{k}": v for k, v in m.items()})
     policy.train(was_training)
     return out
@@ -458,16 +479,16 @@ def pretrain(cfg, resume: bool = False) -> Path:
                                 pc.visible_fraction) for _ in range(pc.eval_batches)]
 
     policy = build_policy(cfg, device=device).train()
-    covis_head = make_covis_head(device) if pc.covis_coef else None
-    trained = list(policy.parameters()) + (list(covis_head.parameters()) if covis_head is not None else [])
+    heads = make_training_heads(pc, policy, device)
+    trained = list(policy.parameters()) + list(heads.parameters())
     optimizer = torch.optim.Adam(trained, lr=pc.lr, eps=cfg.ppo.eps)
     counters = {"update": 0, "frames": 0, "pairs": 0, "wall_time": 0.0}
     saved = run_checkpoint(ckpt_dir, cfg, resume, policy, device)
     if saved is not None:
         optimizer.load_state_dict(saved["optimizer"])
         counters.update(saved["counters"])
-        if covis_head is not None:
-            covis_head.load_state_dict(saved["covis_head"])
+        for name, head in heads.items():
+            head.load_state_dict(saved[f"{name}_head"])
     elif cfg.train.init_from:
         init_policy(policy, cfg.train)
     (run_dir / "config.yaml").write_text(yaml.safe_dump(config_to_dict(cfg), sort_keys=False))
@@ -477,8 +498,8 @@ def pretrain(cfg, resume: bool = False) -> Path:
     def save() -> Path:
         payload = {"model": policy.state_dict(), "optimizer": optimizer.state_dict(), "config": config_to_dict(cfg),
                    "counters": dict(counters), "git_revision": ckpt_io.git_revision()}
-        if covis_head is not None:  # training-only: beside the policy's weights, not in them
-            payload["covis_head"] = covis_head.state_dict()
+        for name, head in heads.items():  # training-only: beside the policy's weights, not in them
+            payload[f"{name}_head"] = head.state_dict()
         return ckpt_io.save_checkpoint(payload, ckpt_dir, int(counters["update"]), cfg.train.keep_checkpoints)
 
     path = ckpt_dir / "latest.pt"
@@ -496,12 +517,14 @@ def pretrain(cfg, resume: bool = False) -> Path:
         if pc.augment_shift or pc.augment_jitter:
             gen = torch.Generator().manual_seed(cfg.seed * 1_000_003 + step)
             transform = lambda rgb, gen=gen: augment(rgb, gen, pc.augment_shift, pc.augment_jitter)  # noqa: E731
-        pred, logits, aux, covis = pair_predictions(policy, train_pairs, goal_ids, rows, device, transform, covis_head)
-        mask = torch.from_numpy(train_pairs.visibility(goal_ids, rows)).to(device) if pc.mask_direction else None
-        losses = supervision_loss(pred, torch.from_numpy(labels).to(device), mask)
-        if covis is not None:
+        pred, logits, aux, extra = pair_predictions(policy, train_pairs, goal_ids, rows, device, transform, heads)
+        visible = torch.from_numpy(train_pairs.visibility(goal_ids, rows)).to(device)
+        losses = supervision_loss(pred, torch.from_numpy(labels).to(device), visible if pc.mask_direction else None)
+        if "covis" in extra:
             target = torch.from_numpy(train_pairs.covisibility(goal_ids, rows)).to(device)
-            losses["covis"] = pc.covis_coef * F.binary_cross_entropy_with_logits(covis.float(), target)
+            losses["covis"] = pc.covis_coef * F.binary_cross_entropy_with_logits(extra["covis"].float(), target)
+        if "inview" in extra:
+            losses["inview"] = pc.inview_coef * F.binary_cross_entropy_with_logits(extra["inview"].float(), visible.float())
         if pc.action_coef:
             losses["action"] = pc.action_coef * F.cross_entropy(logits.float(), torch.from_numpy(actions).to(device))
         if aux is not None:
@@ -524,7 +547,7 @@ def pretrain(cfg, resume: bool = False) -> Path:
         if done % pc.eval_interval == 0 or done == pc.steps:
             values = {f"loss/{k}": v / pc.eval_interval for k, v in running.items()}
             values.update({f"val/{k}": v for k, v in evaluate_pairs(policy, val_pairs, val_batches, device, sd,
-                                                                              covis_head=covis_head).items()})
+                                                                              heads=heads).items()})
             values["perf/pairs_per_s"] = counters["pairs"] / max(counters["wall_time"], 1e-9)
             log.scalars(done, int(counters["pairs"]), values)
             print(f"step {done}/{pc.steps} " + " ".join(f"{k.split('/', 1)[1]} {v:.3f}" for k, v in values.items()), flush=True)

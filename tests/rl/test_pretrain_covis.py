@@ -1,5 +1,6 @@
-"""The dense co-visibility target of rfsg pretrain (issue 22 item 4): cell objects from the id pass,
-co-visibility labels, the stage maps the head reads, and a head that learns them."""
+"""The training-only targets of rfsg pretrain (issue 22 item 4): for the dense co-visibility target, cell
+objects from the id pass, co-visibility labels, the stage maps the head reads and a head that learns
+them; for the in-view target, a head that learns whether the goal position is in view."""
 
 import math
 
@@ -8,7 +9,7 @@ import pytest
 import torch
 
 from rfsg.config import load_config
-from rfsg.rl.pretrain import (COVIS_CELL, ViewPairs, cell_objects, make_covis_head, evaluate_pairs, pair_predictions,
+from rfsg.rl.pretrain import (COVIS_CELL, ViewPairs, cell_objects, evaluate_pairs, make_training_heads, pair_predictions,
                               pretrain, render_view_pairs, sample_batch)
 from tests.rl.helpers import PRETRAIN_TINY
 
@@ -67,41 +68,49 @@ def test_rendered_cells_and_goal_objects(pairs):
 def test_capture_stages_yields_each_stage_map_inside_the_block_only(pairs):
     from rfsg.models import build_policy
 
-    policy = build_policy(load_config(None, TINY), device="cpu").eval()
+    cfg = load_config(None, [*TINY, "pretrain.covis_coef=1", "pretrain.inview_coef=1"])
+    policy = build_policy(cfg, device="cpu").eval()
     obs = {"rgb": torch.from_numpy(pairs.obs[:4]), "imagegoal": torch.from_numpy(pairs.goals[[0, 0, 1, 1]])}
     masks = torch.zeros(4, 1)
     with torch.no_grad():
         with policy.encoder.capture_stages() as maps:
             visual, *_ = policy.encoder(obs, {}, masks)
         policy.encoder(obs, {}, masks)  # outside the block: nothing captured
-        *_, covis = pair_predictions(policy, pairs, np.array([0]), np.arange(4), "cpu",
-                                     covis_head=make_covis_head("cpu"))
+        *_, extra = pair_predictions(policy, pairs, np.array([0]), np.arange(4), "cpu",
+                                     heads=make_training_heads(cfg.pretrain, policy, "cpu"))
     assert [tuple(m.shape) for m in maps] == [(4, 32, 16, 16), (4, 64, 8, 8), (4, 128, 4, 4), (4, 256, 2, 2)]
-    assert policy.encoder._captured is None and covis.shape == (4, 4, 4)
+    assert policy.encoder._captured is None and extra["covis"].shape == (4, 4, 4) and extra["inview"].shape == (4,)
 
 
-def test_the_covis_head_learns_the_map_beyond_objectness(tmp_path):
-    """120 steps with pretrain.covis_coef=1 on 2 scenes: the head ranks co-visible cells above the rest
-    (AUC > 0.75; an untrained head about 0.5), also among the cells that show an object, where
-    objectness cannot help. With another scene's goal image (the wrong-goal control) it ranks them worse
-    (measured 0.93 against 1.00 among object cells: on 6 training goals much is memorised from the
-    observation alone, which the held-out val metric of a real run separates)."""
+def test_the_heads_learn_the_covis_map_beyond_objectness_and_the_goal_in_view(tmp_path):
+    """120 steps with pretrain.covis_coef=1 and pretrain.inview_coef=1 on 2 scenes: the co-visibility
+    head ranks co-visible cells above the rest (AUC > 0.75; an untrained head about 0.5), also among the
+    cells that show an object, where objectness cannot help. With another scene's goal image (the
+    wrong-goal control) it ranks them worse (measured 0.93 against 1.00 among object cells: on 6
+    training goals much is memorised from the observation alone, which the held-out val metric of a real
+    run separates). The in-view head ranks the pairs whose goal position is in view above the rest
+    (measured 0.88 against 0.40 untrained). 60% of the non-STOP pairs have the goal in view, as in the
+    shared-view configs: with the 11% of uniform draws the head learns only the prior in 120 steps."""
     from rfsg.models import build_policy
     from rfsg.rl.checkpoint import load_checkpoint
 
     steps = 120
     cfg = load_config(None, [*TINY, f"train.run_dir={tmp_path}", f"pretrain.steps={steps}", "pretrain.lr=2e-3",
-                             f"pretrain.eval_interval={steps}", f"pretrain.checkpoint_interval={steps}", "pretrain.covis_coef=1"])
+                             f"pretrain.eval_interval={steps}", f"pretrain.checkpoint_interval={steps}", "pretrain.covis_coef=1",
+                             "pretrain.inview_coef=1", "pretrain.visible_fraction=0.6"])
     saved = load_checkpoint(pretrain(cfg))
     train_pairs = ViewPairs.load(next(tmp_path.glob("pairs_train_*.npz")))
-    batches = [sample_batch(train_pairs, np.random.default_rng(100 + i), 4, 4, 0.35, 1.0, 8.0) for i in range(12)]
+    batches = [sample_batch(train_pairs, np.random.default_rng(100 + i), 4, 4, 0.35, 1.0, 8.0, math.radians(30), 0.6)
+               for i in range(12)]
     policy = build_policy(cfg, device="cpu")
     torch.manual_seed(0)
-    fresh = evaluate_pairs(policy, train_pairs, batches, "cpu", 1.0, covis_head=make_covis_head("cpu"))
+    fresh = evaluate_pairs(policy, train_pairs, batches, "cpu", 1.0, heads=make_training_heads(cfg.pretrain, policy, "cpu"))
     policy.load_state_dict(saved["model"])
-    head = make_covis_head("cpu")
-    head.load_state_dict(saved["covis_head"])
-    after = evaluate_pairs(policy, train_pairs, batches, "cpu", 1.0, covis_head=head)
+    heads = make_training_heads(cfg.pretrain, policy, "cpu")
+    for name, head in heads.items():
+        head.load_state_dict(saved[f"{name}_head"])
+    after = evaluate_pairs(policy, train_pairs, batches, "cpu", 1.0, heads=heads)
     assert after["covis_auc"] > 0.75 and abs(fresh["covis_auc"] - 0.5) < 0.2, (after["covis_auc"], fresh["covis_auc"])
     assert after["covis_object_auc"] > 0.75 and abs(fresh["covis_object_auc"] - 0.5) < 0.25, (after, fresh)
     assert after["covis_object_auc"] > after["wrong_goal/covis_object_auc"], after
+    assert after["inview_auc"] > 0.8 and abs(fresh["inview_auc"] - 0.5) < 0.25, (after["inview_auc"], fresh["inview_auc"])
