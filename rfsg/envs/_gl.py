@@ -109,6 +109,7 @@ class Framebuffer:
         self.read_fbo = self._make(1) if samples > 1 else self.draw_fbo
         self._rgb = np.zeros((height, width, 3), np.uint8)
         self._ids = np.zeros((height, width), np.uint8)
+        self._depth = np.zeros((height, width), np.float32)
         gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, 0)
 
     def _make(self, samples: int):
@@ -164,3 +165,13 @@ class Framebuffer:
         from pyglet import gl
 
         return self._read(gl.GL_STENCIL_BUFFER_BIT, gl.GL_STENCIL_INDEX, gl.GL_UNSIGNED_BYTE, self._ids)
+
+    def read_depth(self, near: float, far: float):
+        """The depth buffer as metres along the view axis, (H, W) float32, top row first, for a perspective
+        projection with clipping planes ``near`` and ``far`` (one sample per pixel, as ``read_ids``)."""
+        import numpy as np
+        from pyglet import gl
+
+        d = self._read(gl.GL_DEPTH_BUFFER_BIT, gl.GL_DEPTH_COMPONENT, gl.GL_FLOAT, self._depth)
+        ndc = 2.0 * d - 1.0
+        return (2.0 * near * far / (far + near - ndc * (far - near))).astype(np.float32)

@@ -47,6 +47,8 @@ from miniworld.params import DEFAULT_PARAMS  # noqa: E402
 
 _NEAR = 0.04
 """Near clipping plane (m), MiniWorld's."""
+_FAR = 100.0
+"""Far clipping plane (m), MiniWorld's."""
 
 
 class _StaticBox(Box):
@@ -417,7 +419,7 @@ class ImageNavEnv(MiniWorldEnv):
         gl.glClear(gl.GL_COLOR_BUFFER_BIT | gl.GL_DEPTH_BUFFER_BIT | gl.GL_STENCIL_BUFFER_BIT)
         gl.glMatrixMode(gl.GL_PROJECTION)
         gl.glLoadIdentity()
-        gl.gluPerspective(self.agent.cam_fov_y, fb.width / float(fb.height), _NEAR, 100.0)
+        gl.gluPerspective(self.agent.cam_fov_y, fb.width / float(fb.height), _NEAR, _FAR)
         gl.glMatrixMode(gl.GL_MODELVIEW)
         gl.glLoadIdentity()
         eye, forward = self.agent.cam_pos, self.agent.cam_dir
@@ -429,6 +431,10 @@ class ImageNavEnv(MiniWorldEnv):
             drawn = drawn[spheres_in_view(self._sphere_centres, self._sphere_radii, planes)]
         self._call_lists(drawn)
         return fb.resolve()
+
+    def view_depth(self) -> np.ndarray:
+        """Depth (m along the view axis) of each pixel of the last ``render_obs``, (H, W) float32."""
+        return self.obs_fb.read_depth(_NEAR, _FAR)
 
     def view_instance_pixels(self, x: float, z: float, direction: float) -> np.ndarray:
         """Visible pixels of each object and painting (``self._objects`` order) from pose (x, z, direction);

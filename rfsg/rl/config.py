@@ -141,6 +141,10 @@ class PretrainConfig:
     """Weight of the in-view target (0: off): a linear layer on the fused embedding (what the supervision
     head and the STOP switch read) predicts whether the goal position is in view from the observation
     (binary cross-entropy; rfsg.envs.visibility), reported as the held-out in-view AUC. Training-only."""
+    depth_coef: float = 0.0
+    """Weight of the coarse depth target (0: off): a 1x1 conv on the same goal-guided map as the
+    co-visibility head predicts the log of each 16 x 16 px cell's mean depth in the observation (L1),
+    geometry from the renderer's depth buffer. Training-only."""
     max_distance: float = 8.0
     """Pairs farther apart than this (geodesic metres) are not drawn."""
     stop_fraction: float = 0.35
@@ -180,9 +184,9 @@ class PretrainConfig:
                               f"{self.landmark_per_goal}, {self.augment_jitter}")
         if not 0.0 <= self.stop_fraction <= 1.0:
             raise ConfigError(f"'pretrain.stop_fraction' must lie in [0, 1], got {self.stop_fraction}")
-        if self.covis_coef < 0 or self.inview_coef < 0:
-            raise ConfigError(f"'pretrain.covis_coef' and 'pretrain.inview_coef' must be >= 0, got "
-                              f"{self.covis_coef} and {self.inview_coef}")
+        if min(self.covis_coef, self.inview_coef, self.depth_coef) < 0:
+            raise ConfigError(f"'pretrain.covis_coef', 'inview_coef' and 'depth_coef' must be >= 0, got "
+                              f"{self.covis_coef}, {self.inview_coef} and {self.depth_coef}")
 
 
 @dataclass

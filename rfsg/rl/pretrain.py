@@ -59,6 +59,7 @@ class ViewPairs:
     visible: np.ndarray     # like dist, bool: the goal position in view from the observation pose (rfsg.envs.visibility)
     obs_cells: np.ndarray   # (N, C, C) uint8: per cell of 16 x 16 px, the object id covering >= COVIS_COVER of it, else 0
     goal_objects: np.ndarray  # (G, 256) bool: the object ids in view in each goal image (>= env.det_min_pixels pixels)
+    obs_depth: np.ndarray   # (N, C, C) float16: per cell of 16 x 16 px, the mean depth (m, at most DEPTH_MAX)
 
     def save(self, path: str | Path) -> None:
         path = Path(path)
@@ -84,7 +85,7 @@ class ViewPairs:
                    np.concatenate([p.dist for p in parts]), np.concatenate([p.action for p in parts]),
                    np.concatenate([[0]] + [p.dist_start[1:] + o for p, o in zip(parts, dist_off)]),
                    np.concatenate([p.visible for p in parts]), np.concatenate([p.obs_cells for p in parts]),
-                   np.concatenate([p.goal_objects for p in parts]))
+                   np.concatenate([p.goal_objects for p in parts]), np.concatenate([p.obs_depth for p in parts]))
 
     def distances(self, g: int) -> np.ndarray:
         return self.dist[self.dist_start[g]:self.dist_start[g + 1]]
@@ -133,7 +134,9 @@ COVIS_CELL = 16
 COVIS_COVER = 0.25
 """Share of a cell's pixels an object must cover to be that cell's object."""
 COVIS_STAGE = 2
-"""The stage (0-based) whose goal-guided map u_3 the co-visibility head reads."""
+"""The stage (0-based) whose goal-guided map u_3 the co-visibility and depth heads read."""
+DEPTH_MAX = 10.0
+"""Depths beyond this (m) count as this much: the apartments are smaller, so only open sky would be."""
 
 
 def cell_objects(ids: np.ndarray, cell: int = COVIS_CELL, cover: float = COVIS_COVER) -> np.ndarray:
@@ -147,6 +150,13 @@ def cell_objects(ids: np.ndarray, cell: int = COVIS_CELL, cover: float = COVIS_C
     best = counts.argmax(1)
     best[counts.max(1) < cover * cell * cell] = 0
     return best.reshape(h // cell, w // cell).astype(np.uint8)
+
+
+def cell_depth(depth: np.ndarray, cell: int = COVIS_CELL) -> np.ndarray:
+    """(H, W) depth in metres -> (H / cell, W / cell) float16: each cell's mean depth, clipped to DEPTH_MAX."""
+    h, w = depth.shape
+    d = np.minimum(depth, DEPTH_MAX).reshape(h // cell, cell, w // cell, cell).mean(axis=(1, 3))
+    return d.astype(np.float16)
 
 
 def render_view_pairs(cfg, split: str, num_scenes: int, seed: int, workers: int = 1) -> ViewPairs:
@@ -178,10 +188,10 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
     env = ImageNavEnv(config=ec, split=split, supervision=False, detections=False)
 
     def render(x, z, heading):
-        """-> (RGB, object ids) of the view; the ids are the stencil pass the detections read."""
+        """-> (RGB, object ids, depth) of the view; the ids are the stencil pass the detections read."""
         env.agent.pos, env.agent.dir = np.array([x, 0.0, z]), heading
         rgb = env.render_obs().copy()
-        return rgb, env.obs_fb.read_ids().copy()
+        return rgb, env.obs_fb.read_ids().copy(), env.view_depth()
 
     def expert(field_, goal_dir, x, z, heading):
         """The env's oracle_action at a pose with no visit history (the first step of an episode)."""
@@ -191,7 +201,7 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
         return env.oracle_action(ec.expert_stop_distance or None)
 
     obs, obs_pose, obs_start, goals, goal_pose, goal_scene = [], [], [0], [], [], []
-    dist, action, dist_start, visible, obs_cells, goal_objects = [], [], [0], [], [], []
+    dist, action, dist_start, visible, obs_cells, goal_objects, obs_depth = [], [], [0], [], [], [], []
     try:
         for s, index in enumerate(indices):
             scene = scene_of(ec.version, split, index)
@@ -226,15 +236,16 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
                 poses.append((x, z, rng.uniform(-math.pi, math.pi)))
             walls = scene.wall_segments()
             for p in poses:
-                rgb, ids = render(*p)
+                rgb, ids, depth = render(*p)
                 obs.append(rgb)
                 obs_cells.append(cell_objects(ids))
+                obs_depth.append(cell_depth(depth))
             obs_pose += poses
             obs_start.append(len(obs))
             for pose, field_ in scene_goals:
                 goal_pose.append(pose)
                 goal_scene.append(s)
-                rgb, ids = render(*pose)
+                rgb, ids, _ = render(*pose)
                 goals.append(rgb)
                 goal_objects.append(np.bincount(ids.ravel(), minlength=256) >= ec.det_min_pixels)
                 goal_objects[-1][0] = False
@@ -246,7 +257,8 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
         env.close()
     return ViewPairs(np.stack(obs), np.array(obs_pose, np.float32), np.array(obs_start), np.stack(goals),
                      np.array(goal_pose, np.float32), np.array(goal_scene), np.concatenate(dist), np.concatenate(action),
-                     np.array(dist_start), np.concatenate(visible), np.stack(obs_cells), np.stack(goal_objects))
+                     np.array(dist_start), np.concatenate(visible), np.stack(obs_cells), np.stack(goal_objects),
+                     np.stack(obs_depth))
 
 
 def sample_batch(pairs: ViewPairs, rng: np.random.Generator, batch_goals: int, obs_per_goal: int,
@@ -301,8 +313,9 @@ def augment(rgb: torch.Tensor, generator: torch.Generator, shift: int, jitter: f
 def pair_predictions(policy, pairs: ViewPairs, goal_ids, rows, device, transform=None, heads=None):
     """Each pair as the first step of an episode (zero GRU state, no previous action), for goals
     ``goal_ids`` with K rows each -> (supervision head (M * K, 6), action logits (M * K, A), the
-    policy's auxiliary loss or None, ``{name: logits}`` of the training-only ``heads``
-    (:func:`make_training_heads`): ``covis`` (M * K, C, C), ``inview`` (M * K,)).
+    policy's auxiliary loss or None, ``{name: output}`` of the training-only ``heads``
+    (:func:`make_training_heads`): ``covis`` logits (M * K, C, C), ``inview`` logits (M * K,), ``depth``
+    log-depths (M * K, C, C)).
     ``transform`` maps the observation images (not the goals)."""
     k = len(rows) // len(goal_ids)
     rgb = torch.from_numpy(pairs.obs[rows])
@@ -320,6 +333,8 @@ def pair_predictions(policy, pairs: ViewPairs, goal_ids, rows, device, transform
         extra["covis"] = heads["covis"](maps[COVIS_STAGE]).squeeze(1)
     if heads is not None and "inview" in heads:
         extra["inview"] = heads["inview"](visual).squeeze(-1)
+    if heads is not None and "depth" in heads:
+        extra["depth"] = heads["depth"](maps[COVIS_STAGE]).squeeze(1)
     return policy.supervision(visual), policy.action_logits(out, visual), aux, extra
 
 
@@ -328,7 +343,9 @@ def make_training_heads(pc, policy, device) -> torch.nn.ModuleDict:
 
     - ``covis`` (``covis_coef``): a 1x1 conv on the stage's goal-guided map, per-cell co-visibility;
     - ``inview`` (``inview_coef``): a linear layer on the fused embedding that the supervision head
-      reads, "is the goal position in view from here" (issue 22 item 4's in-view target)."""
+      reads, "is the goal position in view from here" (issue 22 item 4's in-view target);
+    - ``depth`` (``depth_coef``): a 1x1 conv on the same map as ``covis``, the log of each cell's mean
+      depth (issue 22 item 4's coarse depth target)."""
     from rfsg.models.resnet import STAGE_CHANNELS
 
     heads = torch.nn.ModuleDict()
@@ -336,6 +353,8 @@ def make_training_heads(pc, policy, device) -> torch.nn.ModuleDict:
         heads["covis"] = torch.nn.Conv2d(STAGE_CHANNELS[COVIS_STAGE], 1, 1)
     if pc.inview_coef:
         heads["inview"] = torch.nn.Linear(policy.supervision.mlp[0].in_features, 1)
+    if pc.depth_coef:
+        heads["depth"] = torch.nn.Conv2d(STAGE_CHANNELS[COVIS_STAGE], 1, 1)
     return heads.to(device)
 
 
@@ -387,7 +406,9 @@ def evaluate_pairs(policy, pairs: ViewPairs, batches, device, success_distance: 
     majority rate. With the training-only ``heads``: ``covis`` gives the ROC-AUC of its cells against
     the true goal's co-visibility (``covis_auc``), and over the cells that show an object only
     (``covis_object_auc``: which objects are the goal's, where "is there an object" cannot help);
-    ``inview`` the ROC-AUC of its logit for "the goal position is in view" (``inview_auc``). With
+    ``inview`` the ROC-AUC of its logit for "the goal position is in view" (``inview_auc``); ``depth``
+    the mean relative error of its cell depths (``depth_abs_rel``) beside that of the best constant in
+    log space, the median over the same cells (``depth_abs_rel_constant``). With
     ``controls`` the same under ``wrong_goal/``, each goal image replaced by one of another scene: what
     the metrics reach without the goal."""
     from rfsg.detect.encoder_eval import roc_auc
@@ -399,7 +420,7 @@ def evaluate_pairs(policy, pairs: ViewPairs, batches, device, success_distance: 
     policy.eval()
     out = {}
     for prefix, swap in (("", False), ("wrong_goal/", True)) if controls else (("", False),):
-        preds, targets, agree, visible, covis, covis_true, objects, inview = [], [], [], [], [], [], [], []
+        preds, targets, agree, visible, covis, covis_true, objects, inview, depth, depth_true = ([] for _ in range(10))
         for goal_ids, rows, labels, actions in batches:
             shown = _wrong_goals(pairs, goal_ids) if swap else goal_ids
             sup, logits, _, extra = pair_predictions(policy, pairs, shown, rows, device, heads=heads)
@@ -413,12 +434,19 @@ def evaluate_pairs(policy, pairs: ViewPairs, batches, device, success_distance: 
                 objects.append(torch.from_numpy(pairs.obs_cells[rows]).flatten() > 0)
             if "inview" in extra:
                 inview.append(extra["inview"].float().cpu())
+            if "depth" in extra:
+                depth.append(extra["depth"].float().cpu().flatten())
+                depth_true.append(torch.from_numpy(pairs.obs_depth[rows]).float().flatten())
         m = _pair_metrics(torch.cat(preds), torch.cat(targets), torch.cat(visible), torch.cat(agree))
         if covis:
             c, t, o = torch.cat(covis).numpy(), torch.cat(covis_true).numpy(), torch.cat(objects).numpy()
             m["covis_auc"], m["covis_object_auc"] = auc(c, t), auc(c[o], t[o])
         if inview:
             m["inview_auc"] = auc(torch.cat(inview).numpy(), torch.cat(visible).numpy())
+        if depth:
+            d = torch.cat(depth_true)
+            m["depth_abs_rel"] = float(((torch.cat(depth).exp() - d).abs() / d).mean())
+            m["depth_abs_rel_constant"] = float(((d.log().median().exp() - d).abs() / d).mean())
         out.update({f"{prefix}{k}": v for k, v in m.items()})
     policy.train(was_training)
     return out
@@ -525,6 +553,9 @@ def pretrain(cfg, resume: bool = False) -> Path:
             losses["covis"] = pc.covis_coef * F.binary_cross_entropy_with_logits(extra["covis"].float(), target)
         if "inview" in extra:
             losses["inview"] = pc.inview_coef * F.binary_cross_entropy_with_logits(extra["inview"].float(), visible.float())
+        if "depth" in extra:
+            target = torch.from_numpy(train_pairs.obs_depth[rows]).float().log().to(device)
+            losses["depth"] = pc.depth_coef * F.l1_loss(extra["depth"].float(), target)
         if pc.action_coef:
             losses["action"] = pc.action_coef * F.cross_entropy(logits.float(), torch.from_numpy(actions).to(device))
         if aux is not None:

@@ -144,12 +144,12 @@ def view_cache(tmp_path_factory):
 @pytest.mark.parametrize("covis", [0.0, 1.0])
 def test_pretraining_resumes_exactly(tmp_path, view_cache, covis):
     """A run killed after 4 steps and resumed ends with the same weights as one that ran 8 steps straight,
-    the training-only heads' too (co-visibility and in-view, both on with ``covis``)."""
+    the training-only heads' too (co-visibility, in-view and depth, all on with ``covis``)."""
     from rfsg.rl.checkpoint import load_checkpoint
 
     common = ["pretrain.steps=8", "pretrain.eval_interval=4", "pretrain.checkpoint_interval=4",
               "pretrain.lr=2e-3", f"pretrain.cache_dir={view_cache}", f"pretrain.covis_coef={covis}",
-              f"pretrain.inview_coef={covis}"]
+              f"pretrain.inview_coef={covis}", f"pretrain.depth_coef={covis}"]
     cfg = _cfg(tmp_path / "a", *common)
     straight = load_checkpoint(pretrain(cfg))
     # the same run killed between its checkpoints at steps 4 and 8: its latest.pt is the one of step 4
@@ -161,7 +161,7 @@ def test_pretraining_resumes_exactly(tmp_path, view_cache, covis):
     assert resumed["counters"]["update"] == 8
     for k, v in straight["model"].items():
         torch.testing.assert_close(resumed["model"][k], v, rtol=0, atol=0, msg=k)
-    for head in ("covis_head", "inview_head"):
+    for head in ("covis_head", "inview_head", "depth_head"):
         assert (head in straight) == bool(covis)
         for k, v in straight.get(head, {}).items():
             torch.testing.assert_close(resumed[head][k], v, rtol=0, atol=0, msg=f"{head}.{k}")

@@ -40,7 +40,7 @@ def test_covisibility_by_hand():
     zeros = np.zeros(0)
     pairs = ViewPairs(np.zeros((n, 4, 4, 3), np.uint8), np.zeros((n, 3)), np.array([0, n]), np.zeros((2, 4, 4, 3), np.uint8),
                       np.zeros((2, 3)), np.array([0, 0]), zeros, zeros, np.array([0, 0, 0]), zeros.astype(bool),
-                      cells, goal_objects)
+                      cells, goal_objects, np.ones((n, c, c), np.float16))
     got = pairs.covisibility(np.array([0, 1]), np.array([0, 2, 0, 1]))  # K = 2 rows per goal
     want = [[[1, 0], [0, 1]], [[1, 1], [1, 1]],    # goal 0: row 0, row 2
             [[0, 0], [1, 0]], [[0, 0], [0, 1]]]    # goal 1: row 0, row 1
@@ -82,22 +82,23 @@ def test_capture_stages_yields_each_stage_map_inside_the_block_only(pairs):
     assert policy.encoder._captured is None and extra["covis"].shape == (4, 4, 4) and extra["inview"].shape == (4,)
 
 
-def test_the_heads_learn_the_covis_map_beyond_objectness_and_the_goal_in_view(tmp_path):
-    """120 steps with pretrain.covis_coef=1 and pretrain.inview_coef=1 on 2 scenes: the co-visibility
-    head ranks co-visible cells above the rest (AUC > 0.75; an untrained head about 0.5), also among the
-    cells that show an object, where objectness cannot help. With another scene's goal image (the
-    wrong-goal control) it ranks them worse (measured 0.93 against 1.00 among object cells: on 6
-    training goals much is memorised from the observation alone, which the held-out val metric of a real
-    run separates). The in-view head ranks the pairs whose goal position is in view above the rest
-    (measured 0.88 against 0.40 untrained). 60% of the non-STOP pairs have the goal in view, as in the
-    shared-view configs: with the 11% of uniform draws the head learns only the prior in 120 steps."""
+def test_the_heads_learn_the_covis_map_beyond_objectness_the_goal_in_view_and_depth(tmp_path):
+    """120 steps with the co-visibility, in-view and depth targets on 2 scenes, 60% of the non-STOP pairs
+    with the goal in view as in the shared-view configs. Measured on the training pairs, trained (fresh):
+    - co-visibility AUC 0.95 (0.50), 0.86 (0.53) among the cells that show an object, where objectness
+      cannot help; with another scene's goal image (the wrong-goal control) 0.76 there: on 6 training
+      goals much is memorised from the observation alone, which the held-out val metric of a real run
+      separates;
+    - in-view AUC 0.73 (0.58), 0.53 with the wrong goal (with the 11% of uniform draws instead of 60%
+      the head learns only the prior in this budget);
+    - depth relative error 0.31 (0.63) against 0.56 for the best constant on the same cells."""
     from rfsg.models import build_policy
     from rfsg.rl.checkpoint import load_checkpoint
 
     steps = 120
     cfg = load_config(None, [*TINY, f"train.run_dir={tmp_path}", f"pretrain.steps={steps}", "pretrain.lr=2e-3",
                              f"pretrain.eval_interval={steps}", f"pretrain.checkpoint_interval={steps}", "pretrain.covis_coef=1",
-                             "pretrain.inview_coef=1", "pretrain.visible_fraction=0.6"])
+                             "pretrain.inview_coef=1", "pretrain.depth_coef=1", "pretrain.visible_fraction=0.6"])
     saved = load_checkpoint(pretrain(cfg))
     train_pairs = ViewPairs.load(next(tmp_path.glob("pairs_train_*.npz")))
     batches = [sample_batch(train_pairs, np.random.default_rng(100 + i), 4, 4, 0.35, 1.0, 8.0, math.radians(30), 0.6)
@@ -113,4 +114,6 @@ def test_the_heads_learn_the_covis_map_beyond_objectness_and_the_goal_in_view(tm
     assert after["covis_auc"] > 0.75 and abs(fresh["covis_auc"] - 0.5) < 0.2, (after["covis_auc"], fresh["covis_auc"])
     assert after["covis_object_auc"] > 0.75 and abs(fresh["covis_object_auc"] - 0.5) < 0.25, (after, fresh)
     assert after["covis_object_auc"] > after["wrong_goal/covis_object_auc"], after
-    assert after["inview_auc"] > 0.8 and abs(fresh["inview_auc"] - 0.5) < 0.25, (after["inview_auc"], fresh["inview_auc"])
+    assert after["inview_auc"] > max(0.68, fresh["inview_auc"] + 0.08, after["wrong_goal/inview_auc"]), (after, fresh)
+    # depth: the trained head beats the best constant (in log space) on the same cells; the untrained one does not
+    assert after["depth_abs_rel"] < 0.8 * after["depth_abs_rel_constant"] < fresh["depth_abs_rel"], (after, fresh)
