@@ -1,0 +1,10 @@
+# The RFSG grounded-recipe run (rfsg_shared_view.yaml) carried on from its committed snapshot
+# (rfsg/data/checkpoints/wip/rfsg_grounded_64_wip.pt, 225,280 of its 368,640 frames, session 8) on a
+# machine without that run's runs/ folder: the weights, the actor and the critic load; the optimiser
+# state does not. With a new seed, so that its episodes are new; the frames left of the budget.
+base: rfsg_shared_view.yaml
+seed: 101
+train:
+  init_from: rfsg/data/checkpoints/wip/rfsg_grounded_64_wip.pt
+  total_frames: 143360
+  run_dir: runs/grounded/rfsg_shared_view_continue
