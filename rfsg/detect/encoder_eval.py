@@ -83,6 +83,15 @@ def scene_pairs(scene, space, n_pos: int, n_neg: int, rng: np.random.Generator, 
     return out
 
 
+def multi_room_scenes(split: str, version: str, need: str):
+    """The scenes of ``split`` with at least two rooms, in order; past the last, a ValueError naming ``need``."""
+    for index in range(SPLIT_SIZE[split]):
+        scene = scene_of(version, split, index)
+        if len(scene.rooms) >= 2:
+            yield scene
+    raise ValueError(f"split {split} has too few multi-room scenes {need}")
+
+
 def render_pairs(split: str, pairs: int, resolution: int = 128, seed: int = 0, per_scene: int = 20, version: str = "v1"):
     """Render ``pairs`` view pairs (half positives) of ``split``'s multi-room scenes of benchmark
     ``version``, ``per_scene`` per scene.
@@ -94,14 +103,9 @@ def render_pairs(split: str, pairs: int, resolution: int = 128, seed: int = 0, p
     env = ImageNavEnv(split=split, resolution=resolution, seed=seed, version=version, detections=False)
     a_imgs, b_imgs, labels, meta = [], [], [], []
     try:
-        index = 0
+        scenes = multi_room_scenes(split, version, f"for {pairs} pairs at {per_scene} per scene")
         while len(labels) < pairs:
-            if index >= SPLIT_SIZE[split]:
-                raise ValueError(f"split {split} has too few multi-room scenes for {pairs} pairs at {per_scene} per scene")
-            scene = scene_of(version, split, index)
-            index += 1
-            if len(scene.rooms) < 2:
-                continue
+            scene = next(scenes)
             env._load_scene(scene)
             want = min(per_scene, pairs - len(labels))
             n_pos = (want + 1) // 2

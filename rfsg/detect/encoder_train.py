@@ -31,10 +31,9 @@ import torch
 import torch.nn.functional as F
 
 from rfsg.detect.config import EncoderTrainConfig
-from rfsg.detect.encoder_eval import render_pairs, roc_auc, scene_pairs
-from rfsg.envs.scenes import SPLIT_SIZE, scene_of
+from rfsg.detect.encoder_eval import multi_room_scenes, render_pairs, roc_auc, scene_pairs
 from rfsg.models.resnet import ResNet9
-from rfsg.models.scene_graph import save_node_encoder
+from rfsg.models.scene_graph import image_features, save_node_encoder
 
 
 def render_views(split: str, scenes: int, pairs_per_scene: int, resolution: int, seed: int, version: str) -> dict:
@@ -46,15 +45,10 @@ def render_views(split: str, scenes: int, pairs_per_scene: int, resolution: int,
     rng = np.random.default_rng(seed)
     env = ImageNavEnv(split=split, resolution=resolution, seed=seed, version=version, detections=False)
     images, poses, scene_ids, rooms = [[], []], [[], []], [], [[], []]
-    done, index = 0, 0
     try:
-        while done < scenes:
-            if index >= SPLIT_SIZE[split]:
-                raise ValueError(f"split {split} has fewer than {scenes} multi-room scenes")
-            scene = scene_of(version, split, index)
-            index += 1
-            if len(scene.rooms) < 2:
-                continue
+        found = multi_room_scenes(split, version, f"for {scenes} scenes")
+        for s in range(scenes):
+            scene = next(found)
             env._load_scene(scene)
             for pair in scene_pairs(scene, env._space, pairs_per_scene, 0, rng):
                 for side in (0, 1):
@@ -64,8 +58,7 @@ def render_views(split: str, scenes: int, pairs_per_scene: int, resolution: int,
                     images[side].append(env.render_obs().copy())
                     poses[side].append((x, z, heading))
                     rooms[side].append(scene.room_index(x, z))
-                scene_ids.append(index - 1)
-            done += 1
+                scene_ids.append(s)
     finally:
         env.close()
     return {"images": np.stack([np.stack(s) for s in images]), "poses": np.asarray(poses, np.float32),
@@ -120,13 +113,6 @@ def place_loss(feat_a: torch.Tensor, feat_b: torch.Tensor, targets: torch.Tensor
     return torch.cat(losses).mean()
 
 
-def _features(resnet: ResNet9, images: torch.Tensor, mean: torch.Tensor, var: torch.Tensor) -> torch.Tensor:
-    """F_Image of uint8 (B, H, W, 3) images, as :meth:`NodeEncoder.raw_features` computes it, with gradients."""
-    x = images.permute(0, 3, 1, 2).float() / 255.0
-    x = (x - mean) * torch.rsqrt(var.clamp_min(1e-2))
-    return resnet(x)[-1].mean((2, 3))
-
-
 def _shift(images: torch.Tensor, pixels: int, gen: torch.Generator) -> torch.Tensor:
     """Random translations of up to ``pixels`` (edge-padded), one per image."""
     if pixels <= 0:
@@ -167,7 +153,7 @@ def val_auc(resnet: ResNet9, mean: torch.Tensor, var: torch.Tensor, images: np.n
     was = resnet.training
     resnet.eval()
     with torch.no_grad():
-        feats = [torch.cat([_features(resnet, torch.from_numpy(side[i:i + 256]), mean, var)
+        feats = [torch.cat([image_features(resnet, torch.from_numpy(side[i:i + 256]), mean, var)
                             for i in range(0, len(side), 256)]) for side in images]
     resnet.train(was)
     cos = F.cosine_similarity(feats[0], feats[1], dim=-1).numpy()
@@ -207,8 +193,8 @@ def train_node_encoder(cfg: EncoderTrainConfig, out: str, resolution: int = 64, 
         idx = torch.cat([by_scene[s][torch.randperm(len(by_scene[s]), generator=gen)[: cfg.pairs_per_batch_scene]]
                          for s in pick.tolist()])
         targets = pair_targets(poses[0, idx], poses[1, idx], scene[idx], rooms[0, idx], rooms[1, idx])
-        fa = _features(resnet, _shift(images[0, idx], cfg.augment_shift, gen), mean4, var4)
-        fb = _features(resnet, _shift(images[1, idx], cfg.augment_shift, gen), mean4, var4)
+        fa = image_features(resnet, _shift(images[0, idx], cfg.augment_shift, gen), mean4, var4)
+        fb = image_features(resnet, _shift(images[1, idx], cfg.augment_shift, gen), mean4, var4)
         loss = place_loss(fa, fb, targets, cfg.temperature)
         opt.zero_grad(set_to_none=True)
         loss.backward()

@@ -34,6 +34,14 @@ NODE_ENCODER_FORMAT = "rfsg-node-encoder-v1"
 IMAGE_FEATURE_DIM = STAGE_CHANNELS[-1]
 
 
+def image_features(resnet: ResNet9, images: torch.Tensor, mean: torch.Tensor, var: torch.Tensor) -> torch.Tensor:
+    """F_Image of uint8 (B, H, W, 3) images: scaled to [0, 1], normalised by ``mean`` / ``var``
+    (1, 3, 1, 1), the GAP of ``resnet``'s last stage -> (B, 256). Differentiable (rfsg encoder train)."""
+    x = images.permute(0, 3, 1, 2).float() / 255.0
+    x = (x - mean) * torch.rsqrt(var.clamp_min(1e-2))
+    return resnet(x)[-1].mean((2, 3))
+
+
 class NodeEncoder(nn.Module):
     """Frozen ResNet9 -> GAP of the last stage (F_Image, 256) on uint8 (B, H, W, 3) images.
 
@@ -70,9 +78,7 @@ class NodeEncoder(nn.Module):
     @torch.no_grad()
     def raw_features(self, images: torch.Tensor) -> torch.Tensor:
         """GAP of the last stage, uncentred -> (B, 256)."""
-        x = images.permute(0, 3, 1, 2).float() / 255.0
-        x = (x - self.mean) * torch.rsqrt(self.var.clamp_min(1e-2))
-        return self.resnet(x)[-1].mean((2, 3))
+        return image_features(self.resnet, images, self.mean, self.var)
 
     def centred(self, feats: torch.Tensor) -> torch.Tensor:
         """F_Image from raw features: standardised by ``feature_mean`` and ``feature_scale`` with ``center``."""
