@@ -63,6 +63,12 @@ class ModelConfig:
     """Xavier-normal gain of the three GCN weight matrices (zero bias). 0.5 puts H_graph at about 5e-2 at
     init with the normalised adjacency, and the GCN weight gradients within 10x of the fusion blocks'
     (docs/model.md); 0.02 = the official init, under which H_graph is about 3e-6."""
+    graph_scale: Literal["backbone", "none"] = "backbone"
+    """backbone: F_env is rescaled, per sample, to the root-mean-square of u_4 beside it (the scale is
+    taken without gradient through u_4), so that the compression conv sees both at one size; none: F_env
+    as Eq. 15 gives it (the paper and the official code), under which a trained RFSG had F_env at 0.001
+    of u_4 by RMS and zeroing the graph changed no episode (docs/model.md). Checkpoints saved before this
+    option read as none."""
     graph_pin_goal: bool = True
     """Keep the goal node in slot 0 for the whole episode: a full memory replaces the most similar of the
     other nodes. false = the goal is a node like any other and can be replaced (docs/model.md)."""

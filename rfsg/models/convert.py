@@ -73,7 +73,7 @@ OFFICIAL_MODEL = {
     "fgprompt": {"fusion": "film", "distill": False, "scene_graph": False, "sca_scale": "width",
                  "hidden_size": 128, "num_recurrent_layers": 2, "prev_action_dim": 32},
     "rfsg": {"fusion": "rfsg", "distill": True, "distill_loss": "mse", "scene_graph": True, "sca_scale": "width",
-             "graph_adjacency_norm": "none", "graph_last_relu": False, "graph_goal_residual": True,
+             "graph_adjacency_norm": "none", "graph_last_relu": False, "graph_goal_residual": True, "graph_scale": "none",
              "graph_dropout": 0.1, "instance_mlp_frozen": True, "hidden_size": 128, "num_recurrent_layers": 2,
              "prev_action_dim": 32},
 }

@@ -36,6 +36,17 @@ def images_to_float(images: torch.Tensor, resolution: int, key: str) -> torch.Te
     return images.permute(0, 3, 1, 2).float() / 255.0
 
 
+def scale_env(f_env: torch.Tensor, u: torch.Tensor) -> torch.Tensor:
+    """``model.graph_scale=backbone``: F_env (B, C, H, W) rescaled per sample to the RMS of u_4 (B, C', H, W).
+
+    Adam moves every weight by about the learning rate whatever its input's size, so a feature three
+    orders of magnitude below its neighbours stays invisible to the conv that reads both. The target
+    size is detached so that the graph cannot pull the backbone's scale; the division is not, so the
+    gradient is that of a normalisation. F_env = 0 (``model.graph_zero``) stays 0."""
+    target = u.detach().pow(2).mean((1, 2, 3), keepdim=True).sqrt()
+    return f_env * (target / f_env.pow(2).mean((1, 2, 3), keepdim=True).sqrt().clamp_min(1e-12))
+
+
 class GoalFusionEncoder(nn.Module):
     def __init__(self, cfg: ModelConfig, resolution: int, node_encoder: NodeEncoder | None = None):
         super().__init__()
@@ -62,6 +73,7 @@ class GoalFusionEncoder(nn.Module):
             self.goal_gate = nn.Sequential(nn.AdaptiveAvgPool2d(1), nn.Conv2d(c, 128, 1), nn.ReLU(inplace=True),
                                            nn.Conv2d(128, GRAPH_DIM, 1), nn.Sigmoid())
             self.goal_residual = nn.Conv2d(c, GRAPH_DIM, 1) if cfg.graph_goal_residual else None
+            self.scale_env = cfg.graph_scale == "backbone"
             in_channels += GRAPH_DIM
         self.compression = nn.Sequential(
             nn.Conv2d(in_channels, COMPRESSED_CHANNELS, 3, padding=1, bias=False),
@@ -122,5 +134,7 @@ class GoalFusionEncoder(nn.Module):
             f_env = f_env.expand(-1, -1, *u.shape[2:])
             if self.goal_residual is not None:
                 f_env = f_env + spread(self.goal_residual(g))
+            if self.scale_env:
+                f_env = scale_env(f_env, u)
             u = torch.cat([u, f_env], dim=1)
         return self.visual_fc(self.compression(u)), aux, new_graph

@@ -24,7 +24,7 @@ import torch
 from torch import nn
 from torch.distributions import Categorical
 
-from rfsg.models.encoder import check_images, images_to_float
+from rfsg.models.encoder import check_images, images_to_float, scale_env
 from rfsg.models.policy import RFSGPolicy
 from rfsg.models.resnet import ResNet9
 from rfsg.models.scene_graph import goal_detections
@@ -160,6 +160,8 @@ class StepCore(nn.Module):
             f_env = (cache["goal_gate"] * h_graph)[:, :, None, None].expand(-1, -1, *u.shape[2:])  # Eq. 16
             if "goal_residual" in cache:
                 f_env = f_env + cache["goal_residual"]
+            if enc.scale_env:
+                f_env = scale_env(f_env, u)
             u = torch.cat([u, f_env], dim=1)
             new_graph = (mem["graph_nodes"], mem["graph_valid"], mem["graph_adj"])
         visual = enc.visual_fc(enc.compression(u))

@@ -124,6 +124,9 @@ def load_checkpoint(path: str | Path, map_location="cpu") -> dict:
         ckpt = torch.load(path, map_location=map_location, weights_only=False)
     if not isinstance(ckpt, dict) or "model" not in ckpt or "config" not in ckpt:
         raise CheckpointError(f"{path} is not an rfsg checkpoint (expected a dict with 'model' and 'config')")
+    model_cfg = ckpt["config"].get("model")
+    if isinstance(model_cfg, dict):  # saved before model.graph_scale: F_env was never rescaled
+        model_cfg.setdefault("graph_scale", "none")
     return ckpt
 
 

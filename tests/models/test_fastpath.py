@@ -13,7 +13,8 @@ RES = 64
 CONFIGS = [
     ("rfsg", {}),
     ("film", {"scene_graph": False}),
-    ("film_wo_w1_w2", {"graph_goal_residual": True, "graph_adjacency_norm": "none", "graph_last_relu": False}),
+    ("film_wo_w1_w2", {"graph_goal_residual": True, "graph_adjacency_norm": "none", "graph_last_relu": False,
+                       "graph_scale": "none"}),
 ]
 
 

@@ -159,3 +159,16 @@ def test_the_compression_conv_loads_the_film_channels_and_zeroes_f_env(tmp_path)
         torch.testing.assert_close(conv(torch.cat([u, f_env], 1)), want, rtol=0, atol=1e-6)
         torch.nn.init.normal_(conv[0].weight[:, 256:])  # negative control: F_env's weights not zero
         assert (conv(torch.cat([u, f_env], 1)) - want).abs().max() > 1e-2
+
+
+def test_checkpoints_from_before_graph_scale_read_as_unscaled(tmp_path):
+    """model.graph_scale defaults to backbone, but a checkpoint saved without the key computed F_env unscaled:
+    it loads as none, so the shipped rfsg_il_64_v1 acts as it was measured. One with the key keeps it."""
+    from pathlib import Path
+
+    shipped = Path(__file__).parents[2] / "rfsg/data/checkpoints/rfsg_il_64_v1.pt"
+    assert "graph_scale" not in torch.load(shipped, weights_only=True)["config"]["model"]
+    policy, cfg = ck.load_policy(shipped, "cpu")
+    assert cfg.model.graph_scale == "none" and not policy.encoder.scale_env
+    _, saved_cfg, path = _policy_ckpt(tmp_path, "rfsg")
+    assert saved_cfg.model.graph_scale == "backbone" and ck.load_policy(path, "cpu")[1].model.graph_scale == "backbone"
