@@ -43,6 +43,8 @@ def first_step_by_hand(policy, cfg, ep, zero_graph: bool = False):
     if zero_graph:
         h_graph = torch.zeros_like(h_graph)
     f_env = (enc.goal_gate(g) * h_graph[:, :, None, None]).expand(-1, -1, *u.shape[2:])
+    if enc.scale_env and not zero_graph:  # model.graph_scale=backbone: F_env at u_4's RMS, by hand
+        f_env = f_env * (rms(u) / rms(f_env))
     return u, f_env
 
 
@@ -73,6 +75,11 @@ def test_reported_ratio_is_f_env_over_f_backbone_at_the_first_step(tmp_path, mon
     np.testing.assert_allclose(f["norm_ratio_mean"], want_norm, rtol=2e-3)
     # F_env has 32 channels and F_backbone 256 at the same 2 x 2 positions
     np.testing.assert_allclose(want_norm, want_rms * np.sqrt(f_env.numel() / u.numel()), rtol=1e-5)
+    # what the compression conv reads of each: its bias-free output from each input's channels alone
+    w = policy.encoder.compression[0].weight
+    read = rms(torch.nn.functional.conv2d(f_env, w[:, 256:], padding=1)) / rms(torch.nn.functional.conv2d(u, w[:, :256], padding=1))
+    np.testing.assert_allclose(f["conv_read_ratio_mean"], read, rtol=2e-3)
+    assert f["graph_scale"] == cfg.model.graph_scale
     # negative control: with H_graph zeroed, as model.graph_zero does, the ratio is 0, not the reported one
     u0, f_env0 = first_step_by_hand(policy, cfg, ep, zero_graph=True)
     assert rms(f_env0) == 0 and abs(f["rms_ratio_mean"] - rms(f_env0) / rms(u0)) > 0.5 * want_rms
