@@ -8,7 +8,8 @@ Per evaluation step it gives the pairs seen, the learner's wall clock (pairs / t
 pairs/s: training time, without the evaluations), and on the fixed held-out ``val`` batches the
 view-match STOP AUC, the 3-class direction accuracy beside its majority rate, the expert-action
 agreement, the position error, (with ``pretrain.covis_coef``) the co-visibility AUC among the cells
-that show an object and (with ``pretrain.inview_coef``) the in-view AUC, each metric beside the wrong-goal-image control (``wrong_goal/``:
+that show an object, (with ``pretrain.inview_coef``) the in-view AUC and (with ``pretrain.depth_coef``) the
+depth map's mean absolute relative error beside the best constant's, each metric beside the wrong-goal-image control (``wrong_goal/``:
 every goal image swapped for another scene's), which says what is learned without the goal.
 A block is what lies between ``<!-- pretrain_curve:NAME -->`` and ``<!-- /pretrain_curve -->``.
 """
@@ -22,7 +23,8 @@ from pathlib import Path
 END = "<!-- /pretrain_curve -->"
 HEADER = ("| run | step | pairs | learner wall clock | view-match STOP AUC (wrong goal) | direction accuracy (wrong goal) "
           "/ majority | action agreement (wrong goal) | position MAE m (wrong goal) | co-visibility AUC among object "
-          "cells (wrong goal) | in-view AUC (wrong goal) |\n|---|---|---|---|---|---|---|---|---|---|")
+          "cells (wrong goal) | in-view AUC (wrong goal) | depth abs-rel (wrong goal) / best constant |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|")
 
 
 def rows(run_dir: Path, every: int) -> list[dict]:
@@ -42,9 +44,11 @@ def line(label: str, r: dict) -> str:
     minutes = r["frames"] / r["perf/pairs_per_s"] / 60
     covis = both("covis_object_auc", ".3f") if "val/covis_object_auc" in r else "–"  # runs without pretrain.covis_coef
     inview = both("inview_auc", ".3f") if "val/inview_auc" in r else "–"  # runs without pretrain.inview_coef
+    depth = (f"{both('depth_abs_rel', '.3f')} / {r['val/depth_abs_rel_constant']:.3f}"
+             if "val/depth_abs_rel" in r else "–")  # runs without pretrain.depth_coef
     return (f"| {label} | {r['update']} | {r['frames'] / 1000:.0f}k | {minutes:.1f} min | {both('stop_auc', '.3f')} | "
             f"{both('direction_accuracy', '.3f')} / {r['val/direction_majority']:.3f} | {both('action_accuracy', '.3f')} | "
-            f"{both('position_mae', '.2f')} | {covis} | {inview} |")
+            f"{both('position_mae', '.2f')} | {covis} | {inview} | {depth} |")
 
 
 def table(runs: list[tuple[str, Path]], every: int) -> str:

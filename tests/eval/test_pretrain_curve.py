@@ -10,7 +10,8 @@ REPO = Path(__file__).resolve().parents[2]
 spec = importlib.util.spec_from_file_location("pretrain_curve", REPO / "benchmarks" / "pretrain_curve.py")
 pretrain_curve = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(pretrain_curve)
-KEYS = ("stop_auc", "direction_accuracy", "action_accuracy", "position_mae", "covis_object_auc", "inview_auc")
+KEYS = ("stop_auc", "direction_accuracy", "action_accuracy", "position_mae", "covis_object_auc", "inview_auc",
+        "depth_abs_rel")
 
 
 def _run(tmp_path: Path, steps) -> Path:
@@ -18,11 +19,12 @@ def _run(tmp_path: Path, steps) -> Path:
     d.mkdir()
     lines = []
     for s in steps:
-        r = {"update": s, "frames": 128 * s, "perf/pairs_per_s": 64.0, "val/direction_majority": 0.4}
+        r = {"update": s, "frames": 128 * s, "perf/pairs_per_s": 64.0, "val/direction_majority": 0.4,
+             "val/depth_abs_rel_constant": 0.45}
         r.update({f"val/{k}": 0.5 + s / 10_000 for k in KEYS})
         r.update({f"val/wrong_goal/{k}": 0.25 for k in KEYS})
-        if s == 1250:  # a run without the co-visibility and in-view targets has no such metrics
-            r = {k: v for k, v in r.items() if "covis" not in k and "inview" not in k}
+        if s == 1250:  # a run without the dense targets has no such metrics
+            r = {k: v for k, v in r.items() if "covis" not in k and "inview" not in k and "depth" not in k}
         lines.append(json.dumps(r))
     lines.insert(1, json.dumps({"update": 1, "frames": 1, "loss/x": 1.0}))  # a line without val metrics is skipped
     (d / "metrics.jsonl").write_text("\n".join(lines) + "\n")
@@ -40,8 +42,8 @@ def test_rows_every_and_last_with_the_control(tmp_path):
     assert [ln.split(" | ")[1] for ln in body] == ["500", "1000", "1250"]  # the multiples and the last step
     # step 1000: 128k pairs at 64 pairs/s = 2000 s of learner time; the metric 0.6 beside the control 0.25
     assert ("| A=B | 1000 | 128k | 33.3 min | 0.600 (0.250) | 0.600 (0.250) / 0.400 | 0.600 (0.250) | 0.60 (0.25) | "
-            "0.600 (0.250) | 0.600 (0.250) |") in text
-    assert body[-1].endswith("| – | – |")
+            "0.600 (0.250) | 0.600 (0.250) | 0.600 (0.250) / 0.450 |") in text
+    assert body[-1].endswith("| – | – | – |")
 
 
 def test_a_directory_that_is_not_a_run_is_named(tmp_path):
