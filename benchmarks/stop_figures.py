@@ -1,9 +1,7 @@
-"""The STOP figures of docs/results.md ("Why the agents stop") and of the RFSG card, measured with the
-shipped checkpoints by ``rfsg eval``'s own code (``rfsg.eval.evaluate``, default settings: greedy,
-500 steps, 2 envs) and written into their marked blocks:
+"""The STOP figures of docs/results.md ("Why the agents stop"), measured with the shipped FiLM snapshot by
+``rfsg eval``'s own code (``rfsg.eval.evaluate``, default settings: greedy, 500 steps, 2 envs) and
+written into their marked blocks:
 
-- ``rfsg_stop``: how the RFSG snapshot's episodes end on the 150 test episodes and the 50 val easy ones
-  (own STOP or step limit, median and most common length);
 - ``stop_gate``: the FiLM snapshot on the 50 test easy episodes with and without ``model.stop_gate=true``;
 - ``sampled``: the FiLM snapshot on the 50 val easy episodes, greedy and ``--sample --seed 0`` / ``1``.
 
@@ -19,20 +17,15 @@ import argparse
 import json
 import statistics
 import sys
-from collections import Counter
 from pathlib import Path
 
 from rfsg.bench.docs import write_block
 
 REPO = Path(__file__).resolve().parent.parent
 FILM = "rfsg/data/checkpoints/film_pt_il_64_v1.pt"
-RFSG = "rfsg/data/checkpoints/rfsg_il_64_v1.pt"
 END = "<!-- /stop_figures -->"
-PAGES = {"rfsg_stop": ("docs/results.md", "rfsg/data/checkpoints/rfsg_il_64_v1.md"),
-         "stop_gate": ("docs/results.md",), "sampled": ("docs/results.md",)}
+PAGES = {"stop_gate": ("docs/results.md",), "sampled": ("docs/results.md",)}
 RUNS = {  # name: (checkpoint, split, difficulty, seed for --sample or None, overrides)
-    "rfsg_test": (RFSG, "test", "all", None, []),
-    "rfsg_val_easy": (RFSG, "val", "easy", None, []),
     "film_test_easy": (FILM, "test", "easy", None, []),
     "film_test_easy_gate": (FILM, "test", "easy", None, ["model.stop_gate=true"]),
     "film_val_easy": (FILM, "val", "easy", None, []),
@@ -71,12 +64,6 @@ def _at_limit(run: dict) -> int:
 
 
 def texts(runs: dict) -> dict[str, str]:
-    t, v = runs["rfsg_test"], runs["rfsg_val_easy"]
-    stops = sum(e["stopped"] for e in t["episodes"])
-    mode, mode_n = Counter(_steps(v)).most_common(1)[0]
-    rfsg = (f"{stops} of RFSG's {t['n']} test episodes end with its own STOP ({_at_limit(t)} at the "
-            f"{t['max_steps']}-step limit), after a median of **{_median(t)} steps**; on val easy {mode_n} of "
-            f"{v['n']} end at step {mode}")
     g, n = runs["film_test_easy_gate"], runs["film_test_easy"]
     lo, hi = g["sr_ci95"]
     gate = (f"SR {g['sr']:.2f} [{lo:.2f}, {hi:.2f}] against {n['sr']:.2f} without the gate; its median episode "
@@ -86,7 +73,7 @@ def texts(runs: dict) -> dict[str, str]:
     sampled = (f"greedy SR {gr['sr']:.2f}, SPL {gr['spl']:.2f}, mean {gr['mean_steps']:.1f} steps; `--sample --seed 0` "
                f"SR {s0['sr']:.2f}, SPL {s0['spl']:.2f}, mean {s0['mean_steps']:.1f} steps; `--sample --seed 1` SR "
                f"{s1['sr']:.2f}, SPL {s1['spl']:.2f}, mean {s1['mean_steps']:.1f} steps")
-    return {"rfsg_stop": rfsg, "stop_gate": gate, "sampled": sampled}
+    return {"stop_gate": gate, "sampled": sampled}
 
 
 def write_docs(blocks: dict[str, str], root: Path = REPO) -> list[Path]:

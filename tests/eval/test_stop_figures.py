@@ -1,5 +1,5 @@
 """benchmarks/stop_figures.py: its sentences count what the episodes say (own STOP or step limit, median
-and most common length, SR and its interval), and the pages hold the blocks it writes."""
+length, SR and its interval), and the pages hold the blocks it writes."""
 
 import importlib.util
 from pathlib import Path
@@ -18,8 +18,6 @@ def run(steps, stopped, sr=0.0, ci=(0.0, 0.1), spl=0.0, mean_steps=None):
 
 def test_sentences_count_the_episodes():
     runs = {
-        "rfsg_test": run([91, 91, 500, 12], [True, True, False, True]),
-        "rfsg_val_easy": run([91, 91, 90], [True, True, True]),
         "film_test_easy": run([20, 25, 500], [True, True, False], sr=0.26),
         "film_test_easy_gate": run([30, 33, 500, 500], [True, True, False, False], sr=0.2, ci=(0.11, 0.33)),
         "film_val_easy": run([60, 79], [True, True], sr=0.26, spl=0.23),
@@ -27,9 +25,6 @@ def test_sentences_count_the_episodes():
         "film_val_easy_sample1": run([24, 26], [True, True], sr=0.2, spl=0.17),
     }
     t = stop_figures.texts(runs)
-    # 3 of 4 end with STOP, one at the limit; median of 12, 91, 91, 500 is 91; val easy: 91 twice of 3
-    assert t["rfsg_stop"] == ("3 of RFSG's 4 test episodes end with its own STOP (1 at the 500-step limit), after a "
-                              "median of **91 steps**; on val easy 2 of 3 end at step 91")
     assert t["stop_gate"] == ("SR 0.20 [0.11, 0.33] against 0.26 without the gate; its median episode goes from 25 to "
                               "266.5 steps, and 2 episodes (1 without the gate) reach the 500-step limit")
     assert t["sampled"] == ("greedy SR 0.26, SPL 0.23, mean 69.5 steps; `--sample --seed 0` SR 0.10, SPL 0.10, mean "

@@ -163,12 +163,19 @@ def test_the_compression_conv_loads_the_film_channels_and_zeroes_f_env(tmp_path)
 
 def test_checkpoints_from_before_graph_scale_read_as_unscaled(tmp_path):
     """model.graph_scale defaults to backbone, but a checkpoint saved without the key computed F_env unscaled:
-    it loads as none, so the shipped rfsg_il_64_v1 acts as it was measured. One with the key keeps it."""
+    it loads as none, so it acts as it was measured (film_grounded_64_v2.pt is one such file). One saved
+    with the key keeps it."""
     from pathlib import Path
 
-    shipped = Path(__file__).parents[2] / "rfsg/data/checkpoints/rfsg_il_64_v1.pt"
+    shipped = Path(__file__).parents[2] / "rfsg/data/checkpoints/film_grounded_64_v2.pt"
     assert "graph_scale" not in torch.load(shipped, weights_only=True)["config"]["model"]
-    policy, cfg = ck.load_policy(shipped, "cpu")
-    assert cfg.model.graph_scale == "none" and not policy.encoder.scale_env
+    assert ck.load_policy(shipped, "cpu")[1].model.graph_scale == "none"
     _, saved_cfg, path = _policy_ckpt(tmp_path, "rfsg")
-    assert saved_cfg.model.graph_scale == "backbone" and ck.load_policy(path, "cpu")[1].model.graph_scale == "backbone"
+    assert saved_cfg.model.graph_scale == "backbone"
+    policy, cfg = ck.load_policy(path, "cpu")
+    assert cfg.model.graph_scale == "backbone" and policy.encoder.scale_env
+    old = torch.load(path, weights_only=False)
+    del old["config"]["model"]["graph_scale"]
+    ck.atomic_save(old, tmp_path / "old.pt")
+    policy, cfg = ck.load_policy(tmp_path / "old.pt", "cpu")
+    assert cfg.model.graph_scale == "none" and not policy.encoder.scale_env
