@@ -329,6 +329,9 @@ def verdict(f: dict) -> str:
     if n and f["wrong_stops"]["count"] > 0.3 * n:
         parts.append(f"stops wrongly in {f['wrong_stops']['count']}/{n} episodes "
                      f"(median {f['wrong_stops']['median_distance']:.1f} m)")
+    if n and f["step_limit"] > 0.3 * n:
+        parts.append(f"runs out of steps in {f['step_limit']}/{n} episodes ({fun['within_success_distance']} came "
+                     f"within the success distance, {fun['stopped_there']} stopped there)")
     if n and fun["never_seen"] > 0.2 * n and fun["never_seen_successes"] == 0:
         parts.append(f"does not search ({fun['never_seen']}/{n} never see the goal, none succeed)")
     if f["stuck"]["count"]:
