@@ -117,15 +117,15 @@ def test_cli_writes_the_figures(tmp_path, capsys):
 
 
 def test_verdict_names_episodes_that_run_out_of_steps():
-    """The shipped RFSG's val medium trace: 44 of 50 episodes reach the 500-step limit, 10 came within 1 m and
-    5 stopped there; the verdict says so, and does not when few episodes run out of steps."""
+    """The shipped RFSG at threshold 0.5, its val medium trace: 44 of 50 episodes reach the 500-step limit,
+    10 came within 1 m and 5 stopped there; the verdict says so, and does not when few run out of steps."""
     import gzip
     import json
     from pathlib import Path
 
     from rfsg.eval.diagnose import verdict
 
-    path = Path(__file__).parents[2] / "docs/data/diagnose/rfsg_grounded_64_v1.val_medium.json.gz"
+    path = Path(__file__).parents[2] / "docs/data/diagnose/rfsg_grounded_64_v1_t0.5.val_medium.json.gz"
     f = json.loads(gzip.open(path).read())["figures"]
     assert f["step_limit"] == 44 and f["funnel"]["within_success_distance"] == 10
     assert "runs out of steps in 44/50 episodes (10 came within the success distance, 5 stopped there)" in verdict(f)
