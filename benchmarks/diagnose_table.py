@@ -20,7 +20,7 @@ from pathlib import Path
 
 from rfsg.eval.diagnose import EpisodeTrace, summarize, verdict
 
-HEADER = ("| agent | episodes | SR [95% CI] | SPL | funnel: in view → ≤ 1 m → stopped | wrong STOPs (median m) | at step limit | "
+HEADER = ("| agent | episodes | SR [95% CI] | SPL | funnel: in view (view shared) → ≤ 1 m → stopped | wrong STOPs (median m) | at step limit | "
           "AUC of P(STOP) for ≤ 1 m | "
           "STOPs after FORWARD | R² P(STOP): FORWARD count / FORWARDs in a row / turns in a row / distance | P(STOP) goal pose, 1 F / 12 F / 1 turn | "
           "P(STOP) after 30 steps: goal / start view | agreement: all / goal in view | stuck |\n"
@@ -65,7 +65,8 @@ def row(label: str, f: dict) -> str:
     own = f"{gp['after_own_steps_goal_view']:.3f} / {gp['after_own_steps_start_view']:.3f}" if gp else "–"
     ci = f["sr_ci95"]
     sr = f"{f['sr']:.2f}" + (f" [{ci[0]:.2f}, {ci[1]:.2f}]" if ci else "")
-    return (f"| {label} | {f['episodes']} | {sr} | {f['spl']:.2f} | {fun['goal_seen']} → "
+    shared = f" ({fun['view_shared']})" if "view_shared" in fun else ""
+    return (f"| {label} | {f['episodes']} | {sr} | {f['spl']:.2f} | {fun['goal_seen']}{shared} → "
             f"{fun['within_success_distance']} → {fun['stopped_there']} | {ws['count']} ({ws['median_distance']:.1f}) | "
             f"{f['step_limit']} | {f['p_stop_auc_near']:.2f} | "
             f"{f['stops']['after_forward']}/{f['stops']['count']} | {r2['forward_count']:.2f} / {r2['forward_run']:.2f} / "

@@ -2,8 +2,10 @@
 docs/results.md: SR, SPL and mean steps on every shipped v1 split.
 
 Runs ``rfsg eval --agent oracle --split S --num-envs 1 env.expert=E env.expert_stop_heading=15`` for E in
-shortest and search (both aligned to the goal view before they STOP, so the two differ only in what
-they know), then writes the table between ``<!-- search_table:rows -->`` and ``<!-- /search_table -->``.
+shortest and search (all aligned to the goal view before they STOP, so they differ only in what they
+know), and search with the view rule (``env.search_view_yaw=60``: the goal counts as seen once a frame
+shares its view, not once its position is in view), then writes the table between
+``<!-- search_table:rows -->`` and ``<!-- /search_table -->``.
 
 usage: python benchmarks/search_table.py [--out outputs/search_table] [--from-json] [--docs docs/results.md]
 """
@@ -16,21 +18,27 @@ import subprocess
 import sys
 from pathlib import Path
 
-EXPERTS = ("shortest", "search")
+EXPERTS = {"shortest": ["env.expert=shortest"], "search": ["env.expert=search"],
+           "search, view rule": ["env.expert=search", "env.search_view_yaw=60"]}
+"""Row label -> the rfsg eval overrides of that expert."""
 SPLITS = ("val", "test", "test_unseen")
 REPO = Path(__file__).resolve().parent.parent
 
 
+def _slug(expert: str) -> str:
+    return expert.replace(", ", "_").replace(" ", "_")
+
+
 def _json(out: Path, expert: str, split: str) -> Path:
-    return out / f"{expert}_{split}.json"
+    return out / f"{_slug(expert)}_{split}.json"
 
 
 def run(out: Path, extra: list[str]) -> None:
-    for expert in EXPERTS:
+    for expert, settings in EXPERTS.items():
         for split in SPLITS:
             path = _json(out, expert, split)
             cmd = [sys.executable, "-m", "rfsg", "eval", "--agent", "oracle", "--split", split, "--num-envs", "1",
-                   "--out", str(out / f"{expert}_{split}"), "--json", str(path), f"env.expert={expert}",
+                   "--out", str(out / f"{_slug(expert)}_{split}"), "--json", str(path), *settings,
                    "env.expert_stop_heading=15", *extra]
             print(" ".join(cmd[1:]), flush=True)
             subprocess.run(cmd, check=True, cwd=REPO)

@@ -61,6 +61,12 @@ class EnvConfig:
     """The expert of ``expert_action`` and the oracle agent: shortest (the shortest path to the goal,
     which it knows from the start) or search (rfsg.envs.search: explores rooms and frontiers until the
     goal position has been in view, then the shortest path; issue 22 item 3)."""
+    search_view_yaw: float = 180.0
+    """Degrees. The searching expert counts the goal as seen once its position has been in view with the
+    heading within this of the goal view's. 180: the position in view is enough (issue 22's rule). But the
+    position in view says where the goal camera stands, not what it shows: turned away, the goal image
+    shows nothing the frame does, and the shortest path that follows cannot be learned from the frames.
+    60: the frame shares the goal image's view (docs/results.md, "What the direction target asks")."""
     expert_stop_heading: float = 0.0
     """Degrees. Inside its stop distance the expert (``expert_action`` and the oracle agent) first
     turns in place until its heading is within this of the goal view's, then STOPs, so that the frame
@@ -138,6 +144,8 @@ class EnvConfig:
             raise ConfigError(f"env.expert_stop_heading={self.expert_stop_heading} is below half the turn angle "
                               f"({self.turn_angle / 2}): the expert could turn forever. Use 0 (STOP at any "
                               f"heading) or at least {self.turn_angle / 2}")
+        if not 0.0 < self.search_view_yaw <= 180.0:
+            raise ConfigError(f"env.search_view_yaw must lie in (0, 180] degrees, got {self.search_view_yaw}")
         if not 0.0 < self.stop_label_angle <= 180.0:
             raise ConfigError(f"env.stop_label_angle must lie in (0, 180] degrees, got {self.stop_label_angle}")
         if not 0.0 <= self.near_start_fraction <= 1.0:

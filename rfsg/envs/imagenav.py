@@ -528,8 +528,9 @@ class ImageNavEnv(MiniWorldEnv):
     def _remember(self) -> None:
         """The searching expert's memory takes in the current view (env.expert=search)."""
         if self._search is not None:
+            view = self._angle() <= math.radians(self.cfg.search_view_yaw) + 1e-9
             self._search.observe(float(self.agent.pos[0]), float(self.agent.pos[2]), float(self.agent.dir),
-                                 self.goal_in_view())
+                                 view and self.goal_in_view())
 
     def intersect(self, ent, pos, radius):
         """MiniWorld's collision test; for the agent, ``_collides`` (tested equal to MiniWorld's loop over

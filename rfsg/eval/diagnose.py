@@ -5,7 +5,9 @@ action, the expert's action for the same state (``env.supervision``), the geodes
 the goal position is in view (rfsg.envs.visibility) and whether a move was blocked. From these:
 
 - **funnel**: episodes in which the goal was ever in view, ever within the success distance, and
-  that stopped there (SR);
+  that stopped there (SR); and those in which the goal's *view* was shared (its position in view with
+  the heading within ``SHARED_VIEW_DEG`` of the goal view's), the frames in which the goal image can
+  be recognised at all;
 - **wrong STOPs**: how many, how far from the goal, with the goal in view or not, heading error;
 - **what P(STOP) follows**: R² of P(STOP) on the number of FORWARDs so far in the episode, on the
   FORWARDs in a row and on the turns in a row (``press_counts``), against its R² on the distance to
@@ -43,6 +45,10 @@ COUNT_RISE = 0.2
 """A rise of P(STOP) on the goal pose from 1 to 12 presses beyond this reads as counting (verdict)."""
 VIEW_MATCH_DEG = 30.0
 """The heading error of the "at the goal view" steps (the default view-match STOP label)."""
+SHARED_VIEW_DEG = 60.0
+"""A step shares the goal's view when the goal position is in view and the heading is within this of the
+goal view's. The goal position in view says where the goal camera stands, not what it shows: turned away
+from the agent, the goal image shows nothing the frame does (benchmarks/direction_by_view.py)."""
 
 
 class PolicyAgent:
@@ -289,6 +295,10 @@ def summarize(traces: list[EpisodeTrace], probes: list[dict], success_distance: 
     heading = np.concatenate([t.heading_error for t in traces]) if all(t.heading_error for t in traces) else None
     if heading is not None:  # the steps where a STOP would be a success that the camera can see
         at_view = (steps["distance"] < success_distance) & (heading <= VIEW_MATCH_DEG)
+        shared = [any(np.array(t.in_view, bool) & (np.array(t.heading_error) <= SHARED_VIEW_DEG)) for t in traces]
+        figures["funnel"]["view_shared"] = int(sum(shared))
+        figures["funnel"]["view_shared_within_success_distance"] = int(sum(s and m for s, m in zip(shared, near)))
+        figures["funnel"]["never_shared_successes"] = int(sum(t.success for t, s in zip(traces, shared) if not s))
         figures["at_goal_view"] = {"steps": int(at_view.sum()),
                                    "episodes": int(sum(any((np.array(t.distance) < success_distance)
                                                            & (np.array(t.heading_error) <= VIEW_MATCH_DEG))
@@ -334,6 +344,9 @@ def verdict(f: dict) -> str:
                      f"within the success distance, {fun['stopped_there']} stopped there)")
     if n and fun["never_seen"] > 0.2 * n and fun["never_seen_successes"] == 0:
         parts.append(f"does not search ({fun['never_seen']}/{n} never see the goal, none succeed)")
+    if n and "view_shared" in fun and n - fun["view_shared"] > 0.3 * n:
+        parts.append(f"never finds the goal's view in {n - fun['view_shared']}/{n} episodes "
+                     f"({fun['never_shared_successes']} of them succeed)")
     if f["stuck"]["count"]:
         parts.append(f"stuck in {f['stuck']['count']}")
     if len(parts) == 1:
@@ -371,7 +384,10 @@ def format_report(f: dict, title: str) -> str:
                     f"{f['mean_steps']:.0f}  ({n} episodes)",
              f"  funnel: goal in view {fun['goal_seen']}/{n} -> within the success distance "
              f"{fun['within_success_distance']} -> stopped there {fun['stopped_there']}; "
-             f"never in view {fun['never_seen']} (successes {fun['never_seen_successes']})",
+             f"never in view {fun['never_seen']} (successes {fun['never_seen_successes']})"
+             + (f"; the goal's view shared (in view, heading within {SHARED_VIEW_DEG:.0f} deg) in {fun['view_shared']}/{n}, "
+                f"{fun['view_shared_within_success_distance']} of them within the success distance, "
+                f"{fun['never_shared_successes']} successes without" if "view_shared" in fun else ""),
              f"  wrong STOPs {ws['count']}: median {ws['median_distance']:.2f} m from the goal, goal in view at "
              f"{ws['goal_in_view']}, median heading error {ws['median_heading_error_deg']:.0f} deg",
              f"  STOPs right after a FORWARD: {st['after_forward']}/{st['count']}; episodes at the step limit "

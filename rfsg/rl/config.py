@@ -124,10 +124,16 @@ class PretrainConfig:
     """Observation views per goal 2-4 m away (geodesic) facing the goal position: its landmark seen from
     afar, in view but not a STOP, the switch's hard negatives (issue 22 item 4)."""
     visible_fraction: float = 0.0
-    """Share of the non-STOP pairs of a batch drawn among those whose goal position is in view of the
-    observation (rfsg.envs.visibility), where "which way" can be seen at all."""
+    """Share of the non-STOP pairs of a batch drawn among those that share a view (``shared_view_yaw``),
+    where "which way" can be seen at all."""
     mask_direction: bool = False
-    """Train the position and heading targets only on pairs whose goal position is in view."""
+    """Train the position and heading targets only on pairs that share a view (``shared_view_yaw``)."""
+    shared_view_yaw: float = 180.0
+    """Degrees: a pair shares a view where the goal position is in view of the observation and the two
+    cameras' headings differ by at most this; it applies to ``visible_fraction`` and ``mask_direction``.
+    180: the goal position in view is enough (what every run before session 10 used). On v1, 62% of
+    those pairs have the goal camera turned more than 90 degrees from the observer's, showing nothing
+    the observation shows (benchmarks/direction_by_view.py)."""
     augment_shift: int = 0
     """Training observations (not goals) shifted by up to this many pixels (replicated edges)."""
     augment_jitter: float = 0.0
@@ -176,6 +182,8 @@ class PretrainConfig:
                      "steps", "eval_interval", "eval_batches", "checkpoint_interval"):
             if getattr(self, name) < 1:
                 raise ConfigError(f"'pretrain.{name}' must be at least 1, got {getattr(self, name)}")
+        if not 0.0 < self.shared_view_yaw <= 180.0:
+            raise ConfigError(f"'pretrain.shared_view_yaw' is an angle in degrees in (0, 180], got {self.shared_view_yaw}")
         if not 0.0 <= self.visible_fraction <= 1.0:
             raise ConfigError(f"'pretrain.visible_fraction' must lie in [0, 1], got {self.visible_fraction}")
         if self.augment_shift < 0 or not 0.0 <= self.augment_jitter < 1.0 or self.landmark_per_goal < 0:

@@ -90,16 +90,28 @@ class ViewPairs:
     def distances(self, g: int) -> np.ndarray:
         return self.dist[self.dist_start[g]:self.dist_start[g + 1]]
 
-    def visibility(self, goal_ids: np.ndarray, obs_rows: np.ndarray) -> np.ndarray:
+    def visibility(self, goal_ids: np.ndarray, obs_rows: np.ndarray, max_yaw: float = math.pi) -> np.ndarray:
         """(M * K,) bool for goals ``goal_ids`` with K rows each (the layout of ``sample_batch``): is the
-        goal position in view from the observation."""
+        goal position in view from the observation, with the two cameras' headings at most ``max_yaw``
+        (rad) apart (:meth:`shares_view`)."""
         k = len(obs_rows) // len(goal_ids)
         out = np.empty(len(obs_rows), bool)
         for i, g in enumerate(goal_ids):
             rows = obs_rows[i * k:(i + 1) * k]
-            seg = self.visible[self.dist_start[g]:self.dist_start[g + 1]]
-            out[i * k:(i + 1) * k] = seg[rows - self.obs_start[self.goal_scene[g]]]
+            out[i * k:(i + 1) * k] = self.shares_view(g, max_yaw)[rows - self.obs_start[self.goal_scene[g]]]
         return out
+
+    def shares_view(self, g: int, max_yaw: float = math.pi) -> np.ndarray:
+        """(K,) bool over goal ``g``'s scene's observations: the goal position is in view and the
+        cameras' headings differ by at most ``max_yaw`` (rad; pi: in view is enough). The goal position
+        in view says where the goal camera stands, not what it shows: facing back at the observer it
+        shows nothing the observation does (docs/results.md, "What the direction target asks")."""
+        seen = self.visible[self.dist_start[g]:self.dist_start[g + 1]]
+        if max_yaw >= math.pi:
+            return seen
+        s = self.goal_scene[g]
+        yaw = self.goal_pose[g, 2] - self.obs_pose[self.obs_start[s]:self.obs_start[s + 1], 2]
+        return seen & (np.abs(np.arctan2(np.sin(yaw), np.cos(yaw))) <= max_yaw)
 
     def covisibility(self, goal_ids: np.ndarray, obs_rows: np.ndarray) -> np.ndarray:
         """(M * K, C, C) float32 for goals ``goal_ids`` with K rows each: 1 where the observation's cell
@@ -263,10 +275,11 @@ def _render_chunk(cfg, split: str, indices: list[int], seed) -> ViewPairs:
 
 def sample_batch(pairs: ViewPairs, rng: np.random.Generator, batch_goals: int, obs_per_goal: int,
                  stop_fraction: float, success_distance: float, max_distance: float,
-                 max_heading_error: float = math.pi, visible_fraction: float = 0.0):
+                 max_heading_error: float = math.pi, visible_fraction: float = 0.0, view_yaw: float = math.pi):
     """-> (goal ids (M,), observation rows (M * K,), goal_relative labels (M * K, 6), expert actions
     (M * K,)); goal i owns rows i*K:(i+1)*K. ``max_heading_error`` (rad): the STOP label's view match;
-    ``visible_fraction``: share of the non-STOP picks drawn among the pairs whose goal is in view."""
+    ``visible_fraction``: share of the non-STOP picks drawn among the pairs that share a view
+    (:meth:`ViewPairs.shares_view` with ``view_yaw``, rad)."""
     goal_ids = rng.integers(len(pairs.goals), size=batch_goals)
     rows, labels, actions = [], [], []
     for g in goal_ids:
@@ -279,8 +292,7 @@ def sample_batch(pairs: ViewPairs, rng: np.random.Generator, batch_goals: int, o
             stop = rng.random(obs_per_goal) < stop_fraction
             pick[stop] = near[rng.integers(len(near), size=int(stop.sum()))]
         if visible_fraction > 0:
-            seen = np.flatnonzero(pairs.visible[pairs.dist_start[g]:pairs.dist_start[g + 1]] & np.isfinite(d)
-                                  & (d <= max_distance))
+            seen = np.flatnonzero(pairs.shares_view(g, view_yaw) & np.isfinite(d) & (d <= max_distance))
             take = ~stop & (rng.random(obs_per_goal) < visible_fraction)
             if len(seen):
                 pick[take] = seen[rng.integers(len(seen), size=int(take.sum()))]
@@ -453,6 +465,9 @@ def evaluate_pairs(policy, pairs: ViewPairs, batches, device, success_distance: 
 
 
 RENDER_KEYS = ("goals_per_scene", "near_per_goal", "near_radius", "far_per_scene", "landmark_per_goal")
+UNRENDERED_ENV_KEYS = ("search_view_yaw",)
+"""Env settings added after the cache name's recipe that change no view or label of the pairs: left out of
+it, so that the caches rendered before them stay valid."""
 
 
 def _view_pairs(cfg, split: str, num_scenes: int, seed: int, data_dir: Path) -> ViewPairs:
@@ -461,7 +476,8 @@ def _view_pairs(cfg, split: str, num_scenes: int, seed: int, data_dir: Path) -> 
     import hashlib
     import json
 
-    what = {"env": dataclasses.asdict(cfg.env), **{k: getattr(cfg.pretrain, k) for k in RENDER_KEYS},
+    env = {k: v for k, v in dataclasses.asdict(cfg.env).items() if k not in UNRENDERED_ENV_KEYS}
+    what = {"env": env, **{k: getattr(cfg.pretrain, k) for k in RENDER_KEYS},
             "split": split, "scenes": num_scenes, "seed": seed, "chunk": RENDER_CHUNK, "fields": list(ViewPairs.__dataclass_fields__)}
     digest = hashlib.sha1(json.dumps(what, sort_keys=True, default=str).encode()).hexdigest()[:10]
     cache = data_dir / f"pairs_{split}_{num_scenes}_{digest}.npz"
@@ -502,9 +518,10 @@ def pretrain(cfg, resume: bool = False) -> Path:
     train_pairs = _view_pairs(cfg, "train", pc.scenes, cfg.seed, data_dir)
     val_pairs = _view_pairs(cfg, "val", pc.val_scenes, cfg.seed + 1, data_dir)
     sd, view = cfg.env.success_distance, math.radians(cfg.env.stop_label_angle)
+    yaw = math.radians(pc.shared_view_yaw)
     val_rng = np.random.default_rng(cfg.seed + 2)
     val_batches = [sample_batch(val_pairs, val_rng, pc.batch_goals, pc.obs_per_goal, pc.stop_fraction, sd, pc.max_distance, view,
-                                pc.visible_fraction) for _ in range(pc.eval_batches)]
+                                pc.visible_fraction, yaw) for _ in range(pc.eval_batches)]
 
     policy = build_policy(cfg, device=device).train()
     heads = make_training_heads(pc, policy, device)
@@ -537,7 +554,7 @@ def pretrain(cfg, resume: bool = False) -> Path:
         # The batch depends on (seed, step) only, so a resumed run draws the same batches.
         goal_ids, rows, labels, actions = sample_batch(train_pairs, np.random.default_rng([cfg.seed, step]), pc.batch_goals,
                                               pc.obs_per_goal, pc.stop_fraction, sd, pc.max_distance, view,
-                                              pc.visible_fraction)
+                                              pc.visible_fraction, yaw)
         for group in optimizer.param_groups:  # linear warm-up, then cosine decay to 10%
             warm = min(1.0, (step + 1) / max(pc.warmup_steps, 1))
             group["lr"] = pc.lr * warm * (0.55 + 0.45 * math.cos(math.pi * step / pc.steps))
@@ -547,7 +564,8 @@ def pretrain(cfg, resume: bool = False) -> Path:
             transform = lambda rgb, gen=gen: augment(rgb, gen, pc.augment_shift, pc.augment_jitter)  # noqa: E731
         pred, logits, aux, extra = pair_predictions(policy, train_pairs, goal_ids, rows, device, transform, heads)
         visible = torch.from_numpy(train_pairs.visibility(goal_ids, rows)).to(device)
-        losses = supervision_loss(pred, torch.from_numpy(labels).to(device), visible if pc.mask_direction else None)
+        shared = visible if pc.shared_view_yaw >= 180 else torch.from_numpy(train_pairs.visibility(goal_ids, rows, yaw)).to(device)
+        losses = supervision_loss(pred, torch.from_numpy(labels).to(device), shared if pc.mask_direction else None)
         if "covis" in extra:
             target = torch.from_numpy(train_pairs.covisibility(goal_ids, rows)).to(device)
             losses["covis"] = pc.covis_coef * F.binary_cross_entropy_with_logits(extra["covis"].float(), target)

@@ -89,3 +89,42 @@ def test_search_expert_reaches_every_shipped_val_goal():
         assert np.mean(steps) > 30  # it searches: more steps than a shortest path to 1.5-10 m goals needs
     finally:
         env.close()
+
+
+def _run_views(env, episode, limit=500):
+    """Like _run, and per step whether the frame shares the goal's view (position in view, heading within 60 deg)."""
+    env.reset(options={"episode": episode})
+    seen, shared = [], []
+    while True:
+        seen.append(env._search.goal_seen)
+        shared.append(env.goal_in_view() and math.degrees(env._angle()) <= 60.0 + 1e-6)
+        a = env.oracle_action()
+        _, _, term, trunc, info = env.step(a)
+        if term or trunc or len(seen) >= limit:
+            return seen, shared, info
+
+
+def test_view_rule_counts_the_goal_seen_only_once_its_view_was_shared():
+    """env.search_view_yaw=60: the goal is "seen" only after a frame that shares its view, and the expert
+    still reaches every val easy goal; the position rule (180) calls it seen earlier in some episodes."""
+    view, position = _env(search_view_yaw=60.0), _env()
+    try:
+        view.reset(seed=0)
+        position.reset(seed=0)
+        earlier, steps = 0, {"view": [], "position": []}
+        for ep in load_episodes(episode_set_path("v1/val_easy")):
+            seen, shared, info = _run_views(view, ep)
+            assert info["success"] == 1.0, ep.episode_id
+            for i, s in enumerate(seen):  # seen at step i: some frame up to it shared the view
+                assert not s or any(shared[:i + 1]), ep.episode_id
+            assert not any(seen[:1]) or shared[0]
+            p_seen, _, _ = _run_views(position, ep)
+            first = lambda flags: flags.index(True) if True in flags else len(flags)  # noqa: E731
+            earlier += first(p_seen) < first(seen)
+            steps["view"].append(len(seen))
+            steps["position"].append(len(p_seen))
+        assert earlier >= 5
+        assert np.mean(steps["view"]) >= np.mean(steps["position"])
+    finally:
+        view.close()
+        position.close()

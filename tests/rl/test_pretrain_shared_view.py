@@ -72,6 +72,31 @@ def test_visible_fraction_draws_visible_pairs(pairs):
     assert plain.mean() < 0.9  # without it many pairs share no view
 
 
+def test_shares_view_is_in_view_with_headings_close(pairs):
+    yaw = math.radians(60)
+    for g in range(len(pairs.goals)):
+        s = pairs.goal_scene[g]
+        rows = np.arange(pairs.obs_start[s], pairs.obs_start[s + 1])
+        want = [bool(v) and abs((pairs.goal_pose[g, 2] - h + math.pi) % (2 * math.pi) - math.pi) <= yaw
+                for v, h in zip(pairs.visibility(np.array([g]), rows), pairs.obs_pose[rows, 2])]
+        np.testing.assert_array_equal(pairs.shares_view(g, yaw), want)
+        np.testing.assert_array_equal(pairs.visibility(np.array([g]), rows, yaw), want)
+        np.testing.assert_array_equal(pairs.shares_view(g), pairs.visibility(np.array([g]), rows))
+    both = np.concatenate([pairs.shares_view(g, yaw) for g in range(len(pairs.goals))])
+    assert 0 < both.sum() < pairs.visible.sum()  # the yaw removes some in-view pairs, not all
+
+
+def test_visible_fraction_draws_pairs_that_share_a_view(pairs):
+    yaw = math.radians(60)
+    goal_ids, rows, _, _ = sample_batch(pairs, np.random.default_rng(0), 32, 6, 0.0, 1.0, 8.0, math.pi,
+                                        visible_fraction=1.0, view_yaw=yaw)
+    has = np.repeat([pairs.shares_view(g, yaw).any() for g in goal_ids], 6)
+    assert has.any() and pairs.visibility(goal_ids, rows, yaw)[has].all()
+    # the in-view draw alone brings pairs whose headings differ more
+    loose = sample_batch(pairs, np.random.default_rng(0), 32, 6, 0.0, 1.0, 8.0, math.pi, visible_fraction=1.0)
+    assert not pairs.visibility(*loose[:2], yaw).all()
+
+
 def test_masked_direction_loss_ignores_pairs_that_share_no_view():
     g = torch.Generator().manual_seed(0)
     pred, target = torch.randn(6, 6, generator=g), torch.randn(6, 6, generator=g)

@@ -1,0 +1,25 @@
+#!/bin/bash
+# Regenerates every rfsg diagnose block of the docs from the traces kept in docs/data/diagnose/
+# (benchmarks/diagnose_table.py pools each agent's val easy + medium files), so that the tables and the
+# README verdicts cannot drift from the traces or from each other.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=${PYTHON:-python}
+d() { echo "$1=docs/data/diagnose/$2.val_easy.json.gz,docs/data/diagnose/$2.val_medium.json.gz"; }
+$PY benchmarks/diagnose_table.py --docs docs/results.md --snippet grounded \
+  --row "$(d "FiLM snapshot (0 frames, the start)" snapshot)" \
+  --row "$(d "today + 40,960" today)" \
+  --row "$(d "+ visible STOP + 40,960" visible_stop)" \
+  --row "$(d "+ stop switch + 40,960" stop_switch)" \
+  --row "$(d "+ searching expert + 40,960" search)" \
+  --row "$(d "+ stop switch, critic kept + 40,960" stop_switch_critic)" \
+  --row "$(d "+ shared-view pretraining (switch, critic kept) + 40,960" shared_view)" \
+  --row "$(d "the same, trained on to 368,640 (shipped film_grounded_64_v1)" film_grounded_64_v1)" \
+  --row "$(d "and on for 430,080 more (shipped film_grounded_64_v2)" film_grounded_64_v2)" \
+  --row "$(d "RFSG by the same recipe, 368,640, threshold 0.5" rfsg_grounded_64_v1_t0.5)" \
+  --row "$(d "the same at its val-tuned threshold 0.15 (shipped rfsg_grounded_64_v1)" rfsg_grounded_64_v1)" >/dev/null
+$PY benchmarks/diagnose_table.py --docs README.md --snippet readme --verdicts \
+  --row "$(d "FiLM film_grounded_64_v2 (val easy + medium)" film_grounded_64_v2)" \
+  --row "$(d "FiLM film_grounded_64_v1 (val easy + medium)" film_grounded_64_v1)" \
+  --row "$(d "RFSG rfsg_grounded_64_v1 (val easy + medium)" rfsg_grounded_64_v1)" \
+  --row "$(d "FiLM film_pt_il_64_v1 (val easy + medium)" snapshot)"
