@@ -5,9 +5,9 @@ action, the expert's action for the same state (``env.supervision``), the geodes
 the goal position is in view (rfsg.envs.visibility) and whether a move was blocked. From these:
 
 - **funnel**: episodes in which the goal was ever in view, ever within the success distance, and
-  that stopped there (SR); and those in which the goal's *view* was shared (its position in view with
-  the heading within ``SHARED_VIEW_DEG`` of the goal view's), the frames in which the goal image can
-  be recognised at all;
+  that stopped there (SR); and those in which the goal's *view* was shared from beyond the success
+  distance (its position in view with the heading within ``SHARED_VIEW_DEG`` of the goal view's), the
+  frames in which the goal image can be recognised before the agent is there;
 - **wrong STOPs**: how many, how far from the goal, with the goal in view or not, heading error;
 - **what P(STOP) follows**: R² of P(STOP) on the number of FORWARDs so far in the episode, on the
   FORWARDs in a row and on the turns in a row (``press_counts``), against its R² on the distance to
@@ -48,7 +48,8 @@ VIEW_MATCH_DEG = 30.0
 SHARED_VIEW_DEG = 60.0
 """A step shares the goal's view when the goal position is in view and the heading is within this of the
 goal view's. The goal position in view says where the goal camera stands, not what it shows: turned away
-from the agent, the goal image shows nothing the frame does (benchmarks/direction_by_view.py)."""
+from the agent, the goal image shows nothing the frame does (benchmarks/direction_by_view.py). The funnel
+counts the steps beyond the success distance, where the view is found rather than arrived at."""
 
 
 class PolicyAgent:
@@ -249,6 +250,13 @@ def _longest_run(flags) -> int:
     return best
 
 
+def view_shared(in_view, heading_error, distance, success_distance: float) -> bool:
+    """Did a step of the episode share the goal's view (``SHARED_VIEW_DEG``) from beyond the success
+    distance? Arriving at the goal facing its way shares the view too; those steps do not count."""
+    return bool(np.any(np.asarray(in_view, bool) & (np.asarray(heading_error) <= SHARED_VIEW_DEG)
+                       & (np.asarray(distance) >= success_distance)))
+
+
 def summarize(traces: list[EpisodeTrace], probes: list[dict], success_distance: float) -> dict:
     """The figures of the module doc from the traces and probes."""
     n = len(traces)
@@ -295,7 +303,7 @@ def summarize(traces: list[EpisodeTrace], probes: list[dict], success_distance: 
     heading = np.concatenate([t.heading_error for t in traces]) if all(t.heading_error for t in traces) else None
     if heading is not None:  # the steps where a STOP would be a success that the camera can see
         at_view = (steps["distance"] < success_distance) & (heading <= VIEW_MATCH_DEG)
-        shared = [any(np.array(t.in_view, bool) & (np.array(t.heading_error) <= SHARED_VIEW_DEG)) for t in traces]
+        shared = [view_shared(t.in_view, t.heading_error, t.distance, success_distance) for t in traces]
         figures["funnel"]["view_shared"] = int(sum(shared))
         figures["funnel"]["view_shared_within_success_distance"] = int(sum(s and m for s, m in zip(shared, near)))
         figures["funnel"]["never_shared_successes"] = int(sum(t.success for t, s in zip(traces, shared) if not s))
@@ -385,7 +393,8 @@ def format_report(f: dict, title: str) -> str:
              f"  funnel: goal in view {fun['goal_seen']}/{n} -> within the success distance "
              f"{fun['within_success_distance']} -> stopped there {fun['stopped_there']}; "
              f"never in view {fun['never_seen']} (successes {fun['never_seen_successes']})"
-             + (f"; the goal's view shared (in view, heading within {SHARED_VIEW_DEG:.0f} deg) in {fun['view_shared']}/{n}, "
+             + (f"; the goal's view shared from beyond the success distance (in view, heading within "
+                f"{SHARED_VIEW_DEG:.0f} deg) in {fun['view_shared']}/{n}, "
                 f"{fun['view_shared_within_success_distance']} of them within the success distance, "
                 f"{fun['never_shared_successes']} successes without" if "view_shared" in fun else ""),
              f"  wrong STOPs {ws['count']}: median {ws['median_distance']:.2f} m from the goal, goal in view at "

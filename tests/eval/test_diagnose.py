@@ -75,20 +75,22 @@ def test_summary_of_hand_made_traces():
 
 def test_view_shared_needs_the_heading_too():
     """The goal position in view facing 120 degrees away from the goal view's heading is not the goal's
-    view; within 60 degrees it is. Episodes: a shares it and succeeds, b sees the position only and
-    succeeds, c never sees it."""
+    view; within 60 degrees it is, from beyond the success distance. Episodes: a shares it at 2 m and
+    succeeds, b sees the position only and succeeds, c never sees it, d shares it only on arrival."""
     kw = dict(blocked=[False, False], stopped=True, final_distance=0.5)
     a = EpisodeTrace("a", p_stop=[0.0, 0.9], actions=[MOVE_FORWARD, STOP], expert=[1, 0], distance=[2.0, 0.5],
-                     in_view=[True, True], heading_error=[120.0, 50.0], success=True, spl=1.0, **kw)
+                     in_view=[True, True], heading_error=[50.0, 120.0], success=True, spl=1.0, **kw)
+    d = EpisodeTrace("d", p_stop=[0.0, 0.9], actions=[MOVE_FORWARD, STOP], expert=[1, 0], distance=[2.0, 0.5],
+                     in_view=[True, True], heading_error=[120.0, 10.0], success=True, spl=1.0, **kw)
     b = EpisodeTrace("b", p_stop=[0.0, 0.9], actions=[MOVE_FORWARD, STOP], expert=[1, 0], distance=[2.0, 0.5],
                      in_view=[True, False], heading_error=[120.0, 10.0], success=True, spl=1.0, **kw)
     c = EpisodeTrace("c", p_stop=[0.0, 0.9], actions=[MOVE_FORWARD, STOP], expert=[1, 0], distance=[3.0, 3.0],
                      in_view=[False, False], heading_error=[10.0, 10.0], success=False, spl=0.0,
                      **{**kw, "final_distance": 3.0})
-    f = summarize([a, b, c], [], 1.0)
-    assert f["funnel"]["goal_seen"] == 2 and f["funnel"]["view_shared"] == 1
-    assert f["funnel"]["view_shared_within_success_distance"] == 1 and f["funnel"]["never_shared_successes"] == 1
-    assert "never finds the goal's view in 2/3 episodes (1 of them succeed)" in f["verdict"]
+    f = summarize([a, b, c, d], [], 1.0)
+    assert f["funnel"]["goal_seen"] == 3 and f["funnel"]["view_shared"] == 1
+    assert f["funnel"]["view_shared_within_success_distance"] == 1 and f["funnel"]["never_shared_successes"] == 2
+    assert "never finds the goal's view in 3/4 episodes (2 of them succeed)" in f["verdict"]
     assert "never finds" not in summarize([a, a, a, b], [], 1.0)["verdict"]  # 1 of 4 is not above 0.3 n
     # traces without headings (older files) have no such figure, and the verdict does not guess
     old = summarize([EpisodeTrace(**{**c.__dict__, "heading_error": []})], [], 1.0)
