@@ -64,21 +64,28 @@ class PolicyAgent:
 
     name = "policy"
 
-    def __init__(self, policy, device, deterministic: bool = True, seed: int = 0):
+    def __init__(self, policy, device, deterministic: bool = True, seed: int = 0, sample_moves: bool = False):
         from rfsg.models.fast import FastPolicy
         from rfsg.models.policy import RFSGPolicy
 
         self.policy = FastPolicy(policy) if isinstance(policy, RFSGPolicy) else policy
+        if sample_moves and not hasattr(self.policy, "forward_step"):
+            raise ValueError("eval.sample_moves needs the action logits: use a torch checkpoint (the fast path), "
+                             f"not {type(self.policy).__name__}")
         self.device = device
         self.deterministic = deterministic
+        self.sample_moves = sample_moves
         self.seed = seed
         self.state = None
+        self.generator = None
 
     def reset(self, num_envs: int) -> None:
         import torch
 
         if not self.deterministic:
             torch.manual_seed(self.seed)
+        if self.sample_moves:
+            self.generator = torch.Generator(device=self.device).manual_seed(self.seed)
         self.state = self.policy.initial_state(num_envs, self.device)
         self.prev_actions = torch.zeros(num_envs, 1, dtype=torch.long, device=self.device)
 
@@ -90,8 +97,14 @@ class PolicyAgent:
         obs = obs_to_torch(obs, self.device)
         masks = torch.as_tensor(~np.asarray(starts, bool), dtype=torch.float32, device=self.device)[:, None]
         with torch.inference_mode():
-            _, action, _, self.state = self.policy.act(obs, self.state, self.prev_actions, masks,
-                                                       deterministic=self.deterministic)
+            if self.sample_moves:
+                from rfsg.models.policy import greedy_stop_sampled_moves
+
+                logits, _, self.state = self.policy.forward_step(obs, self.state, self.prev_actions, masks)
+                action = greedy_stop_sampled_moves(logits, self.generator)
+            else:
+                _, action, _, self.state = self.policy.act(obs, self.state, self.prev_actions, masks,
+                                                           deterministic=self.deterministic)
         self.prev_actions = action.reshape(-1, 1).long()
         return action.reshape(-1).cpu().numpy().astype(np.int64)
 
@@ -104,7 +117,7 @@ def make_agent(kind: str, cfg, device=None, policy=None):
         return OracleAgent()
     if policy is None:
         raise ValueError("the policy agent needs a policy: pass --checkpoint PATH")
-    return PolicyAgent(policy, device, cfg.eval.deterministic, cfg.seed)
+    return PolicyAgent(policy, device, cfg.eval.deterministic, cfg.seed, cfg.eval.sample_moves)
 
 
 def load_policy(path, device):

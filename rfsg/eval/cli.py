@@ -33,6 +33,8 @@ def register(sub) -> None:
     p.add_argument("--video-format", choices=["mp4", "gif"], default=None)
     p.add_argument("--maps", action="store_true", help="write a PNG grid of the paths on top-down maps to OUT/maps.png")
     p.add_argument("--sample", action="store_true", help="sample actions (as the official code) instead of greedy")
+    p.add_argument("--sample-moves", action="store_true",
+                   help="greedy STOP, the moves drawn from the policy's move probabilities (eval.sample_moves)")
     p.add_argument("--seed", type=int, default=None, help="seed of the envs and of --sample / --agent random")
     p.add_argument("--device", default=None, help="torch device (default: the config's, auto)")
     p.add_argument("overrides", nargs="*", help="config overrides, e.g. env.success_distance=0.2 eval.max_steps=1000")

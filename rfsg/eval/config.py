@@ -30,6 +30,11 @@ class EvalConfig:
     deterministic: bool = True
     """Greedy (argmax) actions. The official code samples in evaluation; set false to sample, seeded by
     the top-level seed."""
+    sample_moves: bool = False
+    """With greedy actions: where the greedy action is not STOP, draw the move from the policy's move
+    probabilities instead (``rfsg.models.policy.greedy_stop_sampled_moves``), seeded by the top-level
+    seed. STOP stays greedy. It breaks the loops a greedy policy can fall into; not the official
+    protocol (which samples every action, STOP included: ``deterministic: false``)."""
     spl_interval: Literal["t", "bootstrap"] = "t"
     """95% interval of SPL: Student-t of the mean (clipped to [0, 1]) or percentile bootstrap. SR always uses Wilson."""
     out_dir: str = "outputs/eval"
@@ -52,5 +57,8 @@ class EvalConfig:
             raise ConfigError(f"'eval.episodes' must be at least 1 (or null for all), got {self.episodes}")
         if self.max_steps < 1:
             raise ConfigError(f"'eval.max_steps' must be at least 1, got {self.max_steps}")
+        if self.sample_moves and not self.deterministic:
+            raise ConfigError("'eval.sample_moves' draws the moves of greedy actions: it needs eval.deterministic=true "
+                              "(--sample already draws every action)")
         if self.video_fps < 1:
             raise ConfigError(f"'eval.video_fps' must be at least 1, got {self.video_fps}")

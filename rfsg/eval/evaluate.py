@@ -30,6 +30,8 @@ def resolve_config(args):
         flags["eval"]["maps"] = True
     if getattr(args, "sample", False):
         flags["eval"]["deterministic"] = False
+    if getattr(args, "sample_moves", False):
+        flags["eval"]["sample_moves"] = True
     if getattr(args, "seed", None) is not None:
         flags["seed"] = args.seed
     if getattr(args, "device", None):
@@ -89,6 +91,8 @@ def settings_of(cfg: Config) -> dict:
         **({"allow_sliding": e.habitat.allow_sliding} if e.backend == "habitat" else {}),
         "detector": cfg.detector.kind,
         "deterministic": cfg.eval.deterministic,
+        "sample_moves": cfg.eval.sample_moves,
+        **({"stop_threshold": cfg.model.stop_threshold} if cfg.model.stop_switch else {}),
         "seed": cfg.seed,
     }
 

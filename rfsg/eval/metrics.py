@@ -187,6 +187,10 @@ def _cell(value, ci) -> str:
 
 def format_settings(settings: dict) -> str:
     mode = "greedy" if settings["deterministic"] else f"sampled (seed {settings['seed']})"
+    if settings.get("sample_moves"):
+        mode = f"greedy STOP, sampled moves (seed {settings['seed']})"
+    if "stop_threshold" in settings:
+        mode += f" | STOP switch threshold {settings['stop_threshold']:g}"
     return (f"success distance {settings['success_distance']:g} m | step limit {settings['max_steps']} | "
             f"actions {settings['num_actions']} ({' '.join(settings['action_set'])}) | "
             f"turn {settings['turn_angle']:g} deg | forward {settings['forward_step']:g} m | "

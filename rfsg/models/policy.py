@@ -125,6 +125,16 @@ def stop_switch_log_probs(logits: torch.Tensor, switch_logit: torch.Tensor, thre
     return torch.cat([F.logsigmoid(s).unsqueeze(-1), moves], dim=-1).to(logits.dtype)
 
 
+def greedy_stop_sampled_moves(logits: torch.Tensor, generator: torch.Generator | None = None) -> torch.Tensor:
+    """(B, A) action logits -> (B,) actions for ``eval.sample_moves``: STOP (action 0) where it is the
+    argmax, elsewhere a move drawn from the softmax over the moves alone. STOP stays the greedy decision
+    (a drawn STOP would end the episode wherever P(STOP) is small but not zero), and a greedy policy's
+    loops (turning in place, pressing FORWARD into a wall for hundreds of steps) are broken."""
+    probs = torch.softmax(logits.float(), dim=-1)
+    drawn = torch.multinomial(probs[:, 1:], 1, generator=generator).squeeze(-1) + 1  # renormalises itself
+    return torch.where(probs.argmax(-1) == 0, torch.zeros_like(drawn), drawn)
+
+
 def episode_goals(imagegoal: torch.Tensor, masks: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor] | None:
     """The distinct goals of a (T, N) rollout: ``(goal images (M, H, W, 3), index (T * N,))`` with
     ``imagegoal`` flattened time-major equal to ``goals[index]``, one goal per episode segment (a new
