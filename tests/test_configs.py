@@ -37,3 +37,10 @@ def test_grounded_arms_differ_only_where_they_say():
     diff = lambda a, b: sorted(k for k in a if a[k] != b[k] and k != "train.run_dir")  # noqa: E731
     assert diff(today, visible) == ["env.expert_stop_heading", "env.near_start_fraction", "env.stop_label_angle"]
     assert diff(visible, switch) == ["model.stop_switch"]
+    # session 10's pair from film_grounded_64_v2: the searching expert with the view rule against the plain one
+    assert diff(flat("film_continue_v2"), flat("film_search_view")) == ["env.expert", "env.search_view_yaw"]
+    pre = ROOT / "pretrain"
+    dense = config_to_dict(load_config(str(pre / "film_64_dense_snapshot.yaml"), []))
+    aligned = config_to_dict(load_config(str(pre / "film_64_aligned_snapshot.yaml"), []))
+    assert {k for k in dense["pretrain"] if dense["pretrain"][k] != aligned["pretrain"][k]} == {"shared_view_yaw"}
+    assert {s for s in dense if s not in ("pretrain", "train") and dense[s] != aligned[s]} == set()
