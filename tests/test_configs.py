@@ -44,3 +44,24 @@ def test_grounded_arms_differ_only_where_they_say():
     aligned = config_to_dict(load_config(str(pre / "film_64_aligned_snapshot.yaml"), []))
     assert {k for k in dense["pretrain"] if dense["pretrain"][k] != aligned["pretrain"][k]} == {"shared_view_yaw"}
     assert {s for s in dense if s not in ("pretrain", "train") and dense[s] != aligned[s]} == set()
+
+
+def test_component_ablation_arms_add_one_component_each():
+    from rfsg.config import config_to_dict
+
+    root = ROOT / "ablations" / "grounded"
+
+    def flat(name):
+        d = config_to_dict(load_config(str(root / f"{name}.yaml"), []))
+        return {f"{s}.{k}": v for s, vals in d.items() if isinstance(vals, dict) for k, v in vals.items()}
+
+    skip = ("train.run_dir", "train.init_from")
+    diff = lambda a, b: sorted(k for k in a if a[k] != b[k] and k not in skip)  # noqa: E731
+    il = [flat(f"il_{a}") for a in ("baseline", "fusion", "fusion_distill", "full")]
+    assert diff(il[0], il[1]) == ["model.fusion"]
+    assert diff(il[1], il[2]) == ["model.distill"]
+    assert diff(il[2], il[3]) == ["env.detections", "model.node_encoder", "model.scene_graph"]
+    pre = [flat(f"pretrain_{a}") for a in ("baseline", "fusion", "fusion_distill")]
+    assert diff(pre[0], pre[1]) == ["model.fusion"] and diff(pre[1], pre[2]) == ["model.distill"]
+    assert {p["pretrain.steps"] for p in pre} == {1000} and {a["train.total_frames"] for a in il} == {81920}
+    assert il[3]["model.graph_scale"] == "backbone"
