@@ -76,6 +76,11 @@ class EnvConfig:
     """Degrees. The ``stop_success`` bit of ``goal_relative`` (the supervision head's STOP label) is a
     view match: within env.success_distance and with the heading within this of the goal view's.
     180 = heading-free (the label before issue 22); NRNS's stop switch uses 60."""
+    stop_label_distance: float = 0.0
+    """Metres. The ``stop_success`` bit's distance: within this (and ``stop_label_angle``). 0 = the
+    success distance (the label before session 10). The expert STOPs inside half of it, but a label
+    positive out to the success radius puts the switch's errors on the radius: FiLM v2's wrong STOPs on
+    val include 10 at 1.04-1.28 m. 0.5 matches the expert's own STOP distance."""
     near_start_fraction: float = 0.0
     """Sampled episodes only: this share starts inside the success distance at a random heading, so
     the expert turns before it STOPs and a STOP cannot be timed by counting FORWARDs (issue 22)."""
@@ -120,6 +125,11 @@ class EnvConfig:
     habitat: HabitatConfig = field(default_factory=HabitatConfig)
     """env.backend=habitat only: datasets, agent body, sliding, goal heading (rfsg.envs.habitat.config)."""
 
+    @property
+    def stop_label_radius(self) -> float:
+        """The ``stop_success`` bit's distance (m): ``stop_label_distance``, or the success distance."""
+        return self.stop_label_distance or self.success_distance
+
     def validate(self) -> None:
         from rfsg.envs.scenes import SPLITS
 
@@ -146,6 +156,8 @@ class EnvConfig:
                               f"heading) or at least {self.turn_angle / 2}")
         if not 0.0 < self.search_view_yaw <= 180.0:
             raise ConfigError(f"env.search_view_yaw must lie in (0, 180] degrees, got {self.search_view_yaw}")
+        if self.stop_label_distance < 0:
+            raise ConfigError(f"env.stop_label_distance must be >= 0 (0: the success distance), got {self.stop_label_distance}")
         if not 0.0 < self.stop_label_angle <= 180.0:
             raise ConfigError(f"env.stop_label_angle must lie in (0, 180] degrees, got {self.stop_label_angle}")
         if not 0.0 <= self.near_start_fraction <= 1.0:

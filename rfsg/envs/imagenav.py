@@ -332,7 +332,7 @@ class ImageNavEnv(MiniWorldEnv):
             info["expert_action"] = self.oracle_action(self.cfg.expert_stop_distance or None)
             info["goal_relative"] = goal_relative((self.agent.pos[0], self.agent.pos[2]), self.agent.dir,
                                                   self.episode.goal_xz, self._goal_dir, self._distance,
-                                                  self.cfg.success_distance, math.radians(self.cfg.stop_label_angle))
+                                                  self.cfg.stop_label_radius, math.radians(self.cfg.stop_label_angle))
         return info
 
     def episode_metrics(self, success: bool) -> dict:

@@ -8,6 +8,7 @@ see docs/training.md); sizes derived from them (minibatch size, number of update
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 from rfsg.errors import ConfigError
 
@@ -173,6 +174,12 @@ class PretrainConfig:
     checkpoint_interval: int = 250
     render_workers: int = 2
     """Processes rendering the views (the result does not depend on it)."""
+    trainable: Literal["all", "supervision"] = "all"
+    """all: the encoder, the supervision head, the GRU and the actor learn. supervision: only the
+    supervision head learns, and the rest of the loaded policy stays as it is (eval mode: its input
+    statistics too). With ``model.stop_switch`` that head's STOP logit is the switch, so this recalibrates
+    a trained agent's STOP to another label (``env.stop_label_distance``, ``env.stop_label_angle``)
+    without moving its policy."""
     cache_dir: str = ""
     """Where the rendered views are kept (empty: train.run_dir); a second run with the same scenes,
     version, resolution and seed reuses them."""
@@ -190,6 +197,8 @@ class PretrainConfig:
             raise ConfigError("'pretrain.augment_shift' and 'landmark_per_goal' must be >= 0 and "
                               f"'pretrain.augment_jitter' in [0, 1), got {self.augment_shift}, "
                               f"{self.landmark_per_goal}, {self.augment_jitter}")
+        if self.trainable not in ("all", "supervision"):
+            raise ConfigError(f"'pretrain.trainable' must be all or supervision, got {self.trainable!r}")
         if not 0.0 <= self.stop_fraction <= 1.0:
             raise ConfigError(f"'pretrain.stop_fraction' must lie in [0, 1], got {self.stop_fraction}")
         if min(self.covis_coef, self.inview_coef, self.depth_coef) < 0:

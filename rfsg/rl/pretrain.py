@@ -465,7 +465,7 @@ def evaluate_pairs(policy, pairs: ViewPairs, batches, device, success_distance: 
 
 
 RENDER_KEYS = ("goals_per_scene", "near_per_goal", "near_radius", "far_per_scene", "landmark_per_goal")
-UNRENDERED_ENV_KEYS = ("search_view_yaw",)
+UNRENDERED_ENV_KEYS = ("search_view_yaw", "stop_label_distance")
 """Env settings added after the cache name's recipe that change no view or label of the pairs: left out of
 it, so that the caches rendered before them stay valid."""
 
@@ -517,7 +517,8 @@ def pretrain(cfg, resume: bool = False) -> Path:
     data_dir.mkdir(parents=True, exist_ok=True)
     train_pairs = _view_pairs(cfg, "train", pc.scenes, cfg.seed, data_dir)
     val_pairs = _view_pairs(cfg, "val", pc.val_scenes, cfg.seed + 1, data_dir)
-    sd, view = cfg.env.success_distance, math.radians(cfg.env.stop_label_angle)
+    # the STOP label's radius: the near pairs (stop_fraction) are drawn inside it, and its bit is 1 there
+    sd, view = cfg.env.stop_label_radius, math.radians(cfg.env.stop_label_angle)
     yaw = math.radians(pc.shared_view_yaw)
     val_rng = np.random.default_rng(cfg.seed + 2)
     val_batches = [sample_batch(val_pairs, val_rng, pc.batch_goals, pc.obs_per_goal, pc.stop_fraction, sd, pc.max_distance, view,
@@ -525,7 +526,10 @@ def pretrain(cfg, resume: bool = False) -> Path:
 
     policy = build_policy(cfg, device=device).train()
     heads = make_training_heads(pc, policy, device)
-    trained = list(policy.parameters()) + list(heads.parameters())
+    if pc.trainable == "supervision":  # the policy stays as loaded: eval mode keeps its input statistics too
+        policy.requires_grad_(False).supervision.requires_grad_(True)
+        policy.eval()
+    trained = [p for p in policy.parameters() if p.requires_grad] + list(heads.parameters())
     optimizer = torch.optim.Adam(trained, lr=pc.lr, eps=cfg.ppo.eps)
     counters = {"update": 0, "frames": 0, "pairs": 0, "wall_time": 0.0}
     saved = run_checkpoint(ckpt_dir, cfg, resume, policy, device)

@@ -251,7 +251,7 @@ class HabitatImageNavEnv(gym.Env):
             info["expert_action"] = self.oracle_action()
             info["goal_relative"] = goal_relative(
                 (self._position[0], self._position[2]), quaternion_heading(_xyzw(self._agent_state().rotation)),
-                (goal[0], goal[2]), quaternion_heading(self._goal_rotation), distance, float(self.cfg.success_distance),
+                (goal[0], goal[2]), quaternion_heading(self._goal_rotation), distance, float(self.cfg.stop_label_radius),
                 math.radians(self.cfg.stop_label_angle))
         return info
 
