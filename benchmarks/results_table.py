@@ -5,7 +5,10 @@ usage:
       every {agent}_{split}.json of `make results` in a folder, one row each;
   python benchmarks/results_table.py --row "RFSG, test=runs/eval/rfsg-test.json" ... [--docs PAGE --snippet NAME]
       one row per (label, summary) with SR and SPL and their 95% CIs per difficulty and overall; with
-      --docs the table replaces what lies between <!-- results_table:NAME --> and <!-- /results_table -->.
+      --docs the table replaces what lies between <!-- results_table:NAME --> and <!-- /results_table -->;
+  python benchmarks/results_table.py --pool OUT.json RUN_A/episodes.csv RUN_B/episodes.csv ...
+      one summary of the episodes of several `rfsg eval` runs of one agent (e.g. a split run one
+      difficulty at a time), with the settings and meta of the summary.json beside the first CSV.
 """
 
 from __future__ import annotations
@@ -61,6 +64,23 @@ def rows_table(rows: list[tuple[str, Path]]) -> str:
     return "\n".join(lines)
 
 
+def pool(out: Path, csvs: list[Path]) -> dict:
+    """Write (and return) the summary of the episodes of ``csvs`` as one run."""
+    from rfsg.eval.metrics import read_csv, summarize, write_json
+
+    first = json.loads((csvs[0].parent / "summary.json").read_text())
+    meta = {k: v for k, v in first.items() if k not in ("format", "overall", "by_difficulty", "settings")}
+    settings = {k: v for k, v in first["settings"].items() if k not in ("sr_interval", "spl_interval")}
+    results = [r for path in csvs for r in read_csv(path)]
+    ids = [r.episode_id for r in results]
+    if len(set(ids)) != len(ids):
+        raise ValueError(f"--pool: an episode appears twice in {[str(c) for c in csvs]}")
+    summary = summarize(results, settings, {**meta, "pooled_from": [str(c) for c in csvs]},
+                        first["settings"].get("spl_interval", "t"))
+    write_json(summary, out)
+    return summary
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("folder", nargs="?", help="a `make results` folder of {agent}_{split}.json")
@@ -68,7 +88,15 @@ def main(argv=None) -> int:
                    help="a row: its label and an `rfsg eval --json` summary (repeatable, in order)")
     p.add_argument("--docs", action="append", default=[], help="write the table into this page's block")
     p.add_argument("--snippet", default="agents", help="the block name in --docs pages")
+    p.add_argument("--pool", nargs="+", metavar=("OUT.json", "CSV"),
+                   help="write one summary of the episodes.csv files of several runs of one agent, and stop")
     args = p.parse_args(argv)
+    if args.pool:
+        if len(args.pool) < 2:
+            p.error("--pool OUT.json CSV [CSV ...]")
+        o = pool(Path(args.pool[0]), [Path(c) for c in args.pool[1:]])["overall"]
+        print(f"{args.pool[0]}: {o['n']} episodes, SR {o['sr']:.3f}, SPL {o['spl']:.3f}")
+        return 0
     if args.row:
         rows = []
         for item in args.row:

@@ -47,3 +47,25 @@ def test_a_missing_block_or_file_is_a_clear_error(tmp_path):
         results_table.main(["--row", f"A={a}", "--docs", str(tmp_path / "page.md")])
     with pytest.raises(SystemExit):
         results_table.main(["--row", f"A={tmp_path / 'missing.json'}"])
+
+
+def test_pool_joins_runs_of_one_agent(tmp_path):
+    from rfsg.eval.metrics import read_csv, write_csv
+
+    for name, outcomes in (("easy", [("easy", True, 0.5), ("easy", False, 0.0)]), ("medium", [("medium", True, 1.0)])):
+        rows = [EpisodeResult(f"{d}_{i}", "test/0", d, ok, spl, spl, 0.3, 2.0, 2.0, 40, 0, True)
+                for i, (d, ok, spl) in enumerate(outcomes)]
+        (tmp_path / name).mkdir()
+        write_csv(rows, tmp_path / name / "episodes.csv")
+        (tmp_path / name / "summary.json").write_text(json.dumps(
+            summarize(rows, {"deterministic": True, "seed": 3}, {"agent": "policy", "split": "val"})))
+    out = tmp_path / "pooled.json"
+    assert results_table.main(["--pool", str(out), str(tmp_path / "easy" / "episodes.csv"),
+                               str(tmp_path / "medium" / "episodes.csv")]) == 0
+    s = json.loads(out.read_text())
+    assert s["overall"]["n"] == 3 and s["overall"]["sr"] == pytest.approx(2 / 3)
+    assert s["overall"]["spl"] == pytest.approx(0.5) and set(s["by_difficulty"]) == {"easy", "medium"}
+    assert s["settings"]["seed"] == 3 and s["agent"] == "policy" and len(s["pooled_from"]) == 2
+    with pytest.raises(ValueError, match="twice"):
+        results_table.pool(tmp_path / "x.json", [tmp_path / "easy" / "episodes.csv"] * 2)
+    assert len(read_csv(tmp_path / "easy" / "episodes.csv")) == 2
