@@ -7,8 +7,12 @@ steps, episodes at the step limit, and STOPs taken away from the goal. The chose
 highest SR, then the highest SPL; it is printed last and written into ``--json``.
 
 usage: python benchmarks/stop_threshold.py --checkpoint C [--thresholds 0.5,0.3,0.2,0.1,0.05]
-           [--difficulties easy,medium] [--out outputs/stop_threshold] [--from-json]
+           [--difficulties easy,medium] [--moves-seeds 0,1] [--out outputs/stop_threshold]
            [--docs PAGE --snippet NAME]
+
+With ``--moves-seeds`` every threshold is also run with greedy STOP and sampled moves
+(``rfsg eval --sample-moves --seed S``, ``eval.sample_moves``), one row per seed; the chosen row may be
+either kind. A run whose per-episode CSV exists in ``--out`` is not run again.
 
 With ``--docs`` the table goes between ``<!-- stop_threshold:NAME -->`` and ``<!-- /stop_threshold -->``.
 """
@@ -25,23 +29,25 @@ REPO = Path(__file__).resolve().parent.parent
 END = "<!-- /stop_threshold -->"
 
 
-def run(checkpoint: str, threshold: float, difficulty: str, out: Path) -> Path:
-    """One ``rfsg eval``; -> its per-episode CSV."""
-    where = out / f"t{threshold:g}_{difficulty}"
+def run(checkpoint: str, threshold: float, difficulty: str, out: Path, moves_seed: int | None = None) -> Path:
+    """One ``rfsg eval`` (greedy, or with ``moves_seed`` greedy STOP and sampled moves); -> its per-episode CSV."""
+    kind = "" if moves_seed is None else f"_moves_s{moves_seed}"
+    where = out / f"t{threshold:g}{kind}_{difficulty}"
     csv = where / "episodes.csv"
     if not csv.is_file():
+        moves = [] if moves_seed is None else ["--sample-moves", "--seed", str(moves_seed)]
         cmd = [sys.executable, "-m", "rfsg", "eval", "--checkpoint", checkpoint, "--split", "val", "--difficulty",
-               difficulty, "--out", str(where), f"model.stop_threshold={threshold:g}"]
+               difficulty, "--out", str(where), "--num-envs", "1", *moves, f"model.stop_threshold={threshold:g}"]
         print(" ".join(cmd[2:]), flush=True)
         subprocess.run(cmd, check=True, cwd=REPO)
     return csv
 
 
-def row(csvs: list[Path], threshold: float, max_steps: int) -> dict:
+def row(csvs: list[Path], threshold: float, max_steps: int, moves_seed: int | None = None) -> dict:
     from rfsg.eval.metrics import aggregate, read_csv
 
     results = [r for c in csvs for r in read_csv(c)]
-    out = {"threshold": threshold, **aggregate(results)}
+    out = {"threshold": threshold, "moves_seed": moves_seed, **aggregate(results)}
     out["at_step_limit"] = sum(r.steps >= max_steps for r in results)
     out["wrong_stops"] = sum(r.stopped and not r.success for r in results)
     return out
@@ -51,15 +57,25 @@ def best(rows: list[dict]) -> dict:
     return max(rows, key=lambda r: (r["sr"], r["spl"], -r["threshold"]))
 
 
+def mode(r: dict) -> str:
+    return "greedy" if r.get("moves_seed") is None else f"greedy STOP, sampled moves (seed {r['moves_seed']})"
+
+
 def table(rows: list[dict], checkpoint: str, difficulties: list[str]) -> str:
-    lines = [f"`{checkpoint}`, val {' + '.join(difficulties)}, greedy (written by benchmarks/stop_threshold.py)", "",
-             "| model.stop_threshold | n | SR [95% CI] | SPL [95% CI] | mean steps | at step limit | wrong STOPs |",
-             "|---|---|---|---|---|---|---|"]
+    kinds = {mode(r) for r in rows}
+    both = len(kinds) > 1 or kinds != {"greedy"}
+    lines = [f"`{checkpoint}`, val {' + '.join(difficulties)}" + ("" if both else ", greedy")
+             + " (written by benchmarks/stop_threshold.py)", "",
+             "| model.stop_threshold |" + (" actions |" if both else "") + " n | SR [95% CI] | SPL [95% CI] | "
+             "mean steps | at step limit | wrong STOPs |",
+             "|---|" + ("---|" if both else "") + "---|---|---|---|---|---|"]
     for r in rows:
         sr, spl = r["sr_ci95"], r["spl_ci95"]
-        lines.append(f"| {r['threshold']:g} | {r['n']} | {r['sr']:.2f} [{sr[0]:.2f}, {sr[1]:.2f}] | {r['spl']:.2f} "
-                     f"[{max(spl[0], 0):.2f}, {spl[1]:.2f}] | {r['mean_steps']:.0f} | {r['at_step_limit']} | {r['wrong_stops']} |")
-    lines += ["", f"Chosen on val: **{best(rows)['threshold']:g}** (highest SR, then SPL)."]
+        lines.append(f"| {r['threshold']:g} |" + (f" {mode(r)} |" if both else "") + f" {r['n']} | {r['sr']:.2f} "
+                     f"[{sr[0]:.2f}, {sr[1]:.2f}] | {r['spl']:.2f} [{max(spl[0], 0):.2f}, {spl[1]:.2f}] | "
+                     f"{r['mean_steps']:.0f} | {r['at_step_limit']} | {r['wrong_stops']} |")
+    b = best(rows)
+    lines += ["", f"Chosen on val: **{b['threshold']:g}**" + (f", {mode(b)}" if both else "") + " (highest SR, then SPL)."]
     return "\n".join(lines)
 
 
@@ -68,6 +84,7 @@ def main(argv=None) -> int:
     p.add_argument("--checkpoint", required=True)
     p.add_argument("--thresholds", default="0.5,0.3,0.2,0.1,0.05")
     p.add_argument("--difficulties", default="easy,medium")
+    p.add_argument("--moves-seeds", default="", help="also run each threshold with sampled moves, one row per seed")
     p.add_argument("--out", default="outputs/stop_threshold")
     p.add_argument("--json", help="write the rows and the chosen threshold here (default OUT/sweep.json)")
     p.add_argument("--docs", help="write the table into this page's stop_threshold:SNIPPET block")
@@ -82,10 +99,14 @@ def main(argv=None) -> int:
     difficulties = args.difficulties.split(",")
     out = Path(args.out)
     max_steps = Config().eval.max_steps
-    rows = [row([run(args.checkpoint, t, d, out) for d in difficulties], t, max_steps) for t in thresholds]
+    seeds = [None] + [int(x) for x in args.moves_seeds.split(",") if x]
+    rows = [row([run(args.checkpoint, t, d, out, s) for d in difficulties], t, max_steps, s)
+            for t in thresholds for s in seeds]
     text = table(rows, args.checkpoint, difficulties)
     print(text)
-    Path(args.json or out / "sweep.json").write_text(json.dumps({"rows": rows, "chosen": best(rows)["threshold"]}, indent=2))
+    chosen = best(rows)
+    Path(args.json or out / "sweep.json").write_text(json.dumps(
+        {"rows": rows, "chosen": chosen["threshold"], "chosen_moves_seed": chosen["moves_seed"]}, indent=2))
     if args.docs:
         from rfsg.bench.docs import write_block
 

@@ -46,3 +46,23 @@ def test_a_threshold_outside_0_1_is_refused(capsys):
     except SystemExit as e:
         assert e.code == 2
     assert "(0, 1), got [1.5]" in capsys.readouterr().err
+
+
+def test_sampled_move_rows_beside_the_greedy_ones(tmp_path):
+    outcomes = {"": [(False, 0, 500, False), (True, 0.6, 30, True)],            # greedy: 1 of 2
+                "_moves_s0": [(True, 0.5, 60, True), (True, 0.4, 70, True)],    # sampled moves, seed 0: 2 of 2
+                "_moves_s1": [(True, 0.9, 20, True), (False, 0, 15, True)]}
+    for kind, eps in outcomes.items():
+        where = tmp_path / f"t0.5{kind}_easy"
+        where.mkdir()
+        write_csv([_episode(i, *e) for i, e in enumerate(eps)], where / "episodes.csv")
+    doc = tmp_path / "r.md"
+    doc.write_text("<!-- stop_threshold:x -->\n<!-- /stop_threshold -->\n")
+    assert stop_threshold.main(["--checkpoint", "c.pt", "--thresholds", "0.5", "--difficulties", "easy",
+                                "--moves-seeds", "0,1", "--out", str(tmp_path), "--docs", str(doc), "--snippet", "x"]) == 0
+    got = json.loads((tmp_path / "sweep.json").read_text())
+    assert [(r["moves_seed"], r["sr"]) for r in got["rows"]] == [(None, 0.5), (0, 1.0), (1, 0.5)]
+    assert got["chosen"] == 0.5 and got["chosen_moves_seed"] == 0
+    text = doc.read_text()
+    assert "| 0.5 | greedy STOP, sampled moves (seed 1) | 2 | 0.50 [" in text and "| 0.5 | greedy | 2 |" in text
+    assert "Chosen on val: **0.5**, greedy STOP, sampled moves (seed 0)" in text
