@@ -12,7 +12,8 @@ usage: python benchmarks/stop_threshold.py --checkpoint C [--thresholds 0.5,0.3,
 
 With ``--moves-seeds`` every threshold is also run with greedy STOP and sampled moves
 (``rfsg eval --sample-moves --seed S``, ``eval.sample_moves``), one row per seed; the chosen row may be
-either kind. A run whose per-episode CSV exists in ``--out`` is not run again.
+either kind. A run whose per-episode CSV exists in ``--out`` is not run again; with ``--existing`` nothing
+is run and only the finished (threshold, seed) pairs get rows.
 
 With ``--docs`` the table goes between ``<!-- stop_threshold:NAME -->`` and ``<!-- /stop_threshold -->``.
 """
@@ -85,6 +86,8 @@ def main(argv=None) -> int:
     p.add_argument("--thresholds", default="0.5,0.3,0.2,0.1,0.05")
     p.add_argument("--difficulties", default="easy,medium")
     p.add_argument("--moves-seeds", default="", help="also run each threshold with sampled moves, one row per seed")
+    p.add_argument("--existing", action="store_true",
+                   help="run nothing: rows only for the (threshold, seed) runs whose CSVs are in --out")
     p.add_argument("--out", default="outputs/stop_threshold")
     p.add_argument("--json", help="write the rows and the chosen threshold here (default OUT/sweep.json)")
     p.add_argument("--docs", help="write the table into this page's stop_threshold:SNIPPET block")
@@ -100,8 +103,14 @@ def main(argv=None) -> int:
     out = Path(args.out)
     max_steps = Config().eval.max_steps
     seeds = [None] + [int(x) for x in args.moves_seeds.split(",") if x]
+    def done(t, s):
+        kind = "" if s is None else f"_moves_s{s}"
+        return all((out / f"t{t:g}{kind}_{d}" / "episodes.csv").is_file() for d in difficulties)
+
     rows = [row([run(args.checkpoint, t, d, out, s) for d in difficulties], t, max_steps, s)
-            for t in thresholds for s in seeds]
+            for t in thresholds for s in seeds if not args.existing or done(t, s)]
+    if not rows:
+        p.error(f"--existing: no finished runs in {out}")
     text = table(rows, args.checkpoint, difficulties)
     print(text)
     chosen = best(rows)

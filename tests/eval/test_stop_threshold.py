@@ -66,3 +66,13 @@ def test_sampled_move_rows_beside_the_greedy_ones(tmp_path):
     text = doc.read_text()
     assert "| 0.5 | greedy STOP, sampled moves (seed 1) | 2 | 0.50 [" in text and "| 0.5 | greedy | 2 |" in text
     assert "Chosen on val: **0.5**, greedy STOP, sampled moves (seed 0)" in text
+
+
+def test_existing_rows_only(tmp_path):
+    where = tmp_path / "t0.7_moves_s5_easy"
+    where.mkdir()
+    write_csv([_episode(0, True, 0.5, 40, True)], where / "episodes.csv")
+    assert stop_threshold.main(["--checkpoint", "c.pt", "--thresholds", "0.5,0.7", "--difficulties", "easy",
+                                "--moves-seeds", "5", "--out", str(tmp_path), "--existing"]) == 0
+    got = json.loads((tmp_path / "sweep.json").read_text())
+    assert [(r["threshold"], r["moves_seed"]) for r in got["rows"]] == [(0.7, 5)]
