@@ -71,7 +71,7 @@ def test_sampled_move_rows_beside_the_greedy_ones(tmp_path):
 def test_existing_rows_only(tmp_path):
     where = tmp_path / "t0.7_moves_s5_easy"
     where.mkdir()
-    write_csv([_episode(0, True, 0.5, 40, True)], where / "episodes.csv")
+    write_csv([_episode(0, True, 0.5, 40, True), _episode(1, False, 0.0, 9, True)], where / "episodes.csv")
     assert stop_threshold.main(["--checkpoint", "c.pt", "--thresholds", "0.5,0.7", "--difficulties", "easy",
                                 "--moves-seeds", "5", "--out", str(tmp_path), "--existing"]) == 0
     got = json.loads((tmp_path / "sweep.json").read_text())
