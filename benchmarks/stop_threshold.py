@@ -76,7 +76,8 @@ def table(rows: list[dict], checkpoint: str, difficulties: list[str]) -> str:
                      f"[{sr[0]:.2f}, {sr[1]:.2f}] | {r['spl']:.2f} [{max(spl[0], 0):.2f}, {spl[1]:.2f}] | "
                      f"{r['mean_steps']:.0f} | {r['at_step_limit']} | {r['wrong_stops']} |")
     b = best(rows)
-    lines += ["", f"Chosen on val: **{b['threshold']:g}**" + (f", {mode(b)}" if both else "") + " (highest SR, then SPL)."]
+    kind = "greedy" if b.get("moves_seed") is None else "greedy STOP, sampled moves"  # a seed is not a setting
+    lines += ["", f"Chosen on val: **{b['threshold']:g}**" + (f", {kind}" if both else "") + " (highest SR, then SPL)."]
     return "\n".join(lines)
 
 

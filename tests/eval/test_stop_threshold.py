@@ -65,7 +65,7 @@ def test_sampled_move_rows_beside_the_greedy_ones(tmp_path):
     assert got["chosen"] == 0.5 and got["chosen_moves_seed"] == 0
     text = doc.read_text()
     assert "| 0.5 | greedy STOP, sampled moves (seed 1) | 2 | 0.50 [" in text and "| 0.5 | greedy | 2 |" in text
-    assert "Chosen on val: **0.5**, greedy STOP, sampled moves (seed 0)" in text
+    assert "Chosen on val: **0.5**, greedy STOP, sampled moves (highest" in text
 
 
 def test_existing_rows_only(tmp_path):
