@@ -17,7 +17,8 @@ $PY benchmarks/diagnose_table.py --docs docs/results.md --snippet grounded \
   --row "$(d "the same, trained on to 368,640 (shipped film_grounded_64_v1)" film_grounded_64_v1)" \
   --row "$(d "and on for 430,080 more (shipped film_grounded_64_v2)" film_grounded_64_v2)" \
   --row "$(d "RFSG by the same recipe, 368,640, threshold 0.5" rfsg_grounded_64_v1_t0.5)" \
-  --row "$(d "the same at its val-tuned threshold 0.15 (shipped rfsg_grounded_64_v1)" rfsg_grounded_64_v1)" >/dev/null
+  --row "$(d "the same at its val-tuned threshold 0.15 (shipped rfsg_grounded_64_v1)" rfsg_grounded_64_v1)" \
+  --row "$(d "RFSG trained on to 614,400 frames, threshold 0.15 (not shipped)" rfsg_grounded_614k)" >/dev/null
 $PY benchmarks/diagnose_table.py --docs README.md --snippet readme --verdicts \
   --row "$(d "FiLM film_grounded_64_v2 (val easy + medium)" film_grounded_64_v2)" \
   --row "$(d "FiLM film_grounded_64_v1 (val easy + medium)" film_grounded_64_v1)" \
