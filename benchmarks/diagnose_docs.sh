@@ -20,7 +20,7 @@ $PY benchmarks/diagnose_table.py --docs docs/results.md --snippet grounded \
   --row "$(d "the same at its val-tuned threshold 0.15 (shipped rfsg_grounded_64_v1)" rfsg_grounded_64_v1)" \
   --row "$(d "RFSG trained on to 614,400 frames, threshold 0.15 (not shipped)" rfsg_grounded_614k)" >/dev/null
 $PY benchmarks/diagnose_table.py --docs README.md --snippet readme --verdicts \
-  --row "$(d "FiLM film_grounded_64_v2 (val easy + medium)" film_grounded_64_v2)" \
-  --row "$(d "FiLM film_grounded_64_v1 (val easy + medium)" film_grounded_64_v1)" \
-  --row "$(d "RFSG rfsg_grounded_64_v1 (val easy + medium)" rfsg_grounded_64_v1)" \
-  --row "$(d "FiLM film_pt_il_64_v1 (val easy + medium)" snapshot)"
+  --row "$(d "FiLM film_grounded_64_v2 (val easy + medium, greedy)" film_grounded_64_v2)" \
+  --row "$(d "FiLM film_grounded_64_v1 (val easy + medium, greedy)" film_grounded_64_v1)" \
+  --row "$(d "RFSG rfsg_grounded_64_v1 (val easy + medium, greedy at 0.15)" rfsg_grounded_64_v1)" \
+  --row "$(d "FiLM film_pt_il_64_v1 (val easy + medium, greedy)" snapshot)"
