@@ -3,7 +3,6 @@ and env.stop_label_distance sets the STOP bit's radius."""
 
 import math
 
-import numpy as np
 import pytest
 import torch
 
