@@ -14,11 +14,16 @@ from pathlib import Path
 
 import rfsg
 
-DEMO_CHECKPOINTS = ("rfsg/data/checkpoints/film_grounded_64_v1.pt", "rfsg/data/checkpoints/rfsg_grounded_64_v1.pt",
-                    "rfsg/data/checkpoints/film_pt_il_64_v1.pt")
+DEMO_CHECKPOINTS = ("rfsg/data/checkpoints/film_grounded_64_v2.pt", "rfsg/data/checkpoints/rfsg_grounded_64_v1.pt",
+                    "rfsg/data/checkpoints/film_grounded_64_v1.pt", "rfsg/data/checkpoints/film_pt_il_64_v1.pt")
 """The trained agents shipped in the repository (resolved inside the installed package), the best first
-(test SR, docs/results.md): the demo plays each one that is there, and records the video of the first."""
+(test SR at their evaluation settings, docs/results.md): the demo plays each one that is there, and records
+the video of the first."""
 DEMO_CHECKPOINT = DEMO_CHECKPOINTS[0]
+DEMO_SETTINGS = {"film_grounded_64_v2": {"sample_moves": True},
+                 "rfsg_grounded_64_v1": {"sample_moves": True, "stop_threshold": 0.5}}
+"""Evaluation settings chosen on val for a shipped agent, by file stem (docs/results.md, "Greedy STOP,
+sampled moves"): the demo plays it with them, also when it is named with --checkpoint. Others play greedy."""
 
 
 def shipped_checkpoint(path: str = DEMO_CHECKPOINT) -> Path:
@@ -26,14 +31,25 @@ def shipped_checkpoint(path: str = DEMO_CHECKPOINT) -> Path:
     return Path(rfsg.__file__).resolve().parent.parent / path
 
 
-def _row(name: str, s: dict) -> str:
+def _row(name: str, s: dict, width: int = 28) -> str:
     o = s["overall"]
     ci = lambda c: "" if c is None else f" [{100 * c[0]:5.1f}, {100 * c[1]:5.1f}]"  # noqa: E731
-    return f"{name:<28}{o['n']:>4}   {100 * o['sr']:5.1f}{ci(o['sr_ci95'])}   {100 * o['spl']:5.1f}{ci(o['spl_ci95'])}"
+    return f"{name:<{width}}{o['n']:>4}   {100 * o['sr']:5.1f}{ci(o['sr_ci95'])}   {100 * o['spl']:5.1f}{ci(o['spl_ci95'])}"
 
 
 def _label(cfg, ckpt: Path) -> str:
-    return f"{'RFSG' if cfg.model.fusion == 'rfsg' else 'FiLM'} {ckpt.stem}"
+    moves = ", sampled moves" if DEMO_SETTINGS.get(ckpt.stem, {}).get("sample_moves") else ""
+    return f"{'RFSG' if cfg.model.fusion == 'rfsg' else 'FiLM'} {ckpt.stem}{moves}"
+
+
+def _settings(cfg, c, ckpt: Path):
+    """The demo config of one trained agent: the shared one with its model, its env's image and action
+    settings, and its DEMO_SETTINGS."""
+    chosen = DEMO_SETTINGS.get(ckpt.stem, {})
+    model = dataclasses.replace(c.model, stop_threshold=chosen.get("stop_threshold", c.model.stop_threshold))
+    env = dataclasses.replace(cfg.env, **{k: getattr(c.env, k) for k in ("resolution", "num_actions", "detections")})
+    return dataclasses.replace(cfg, model=model, env=env,
+                               eval=dataclasses.replace(cfg.eval, sample_moves=chosen.get("sample_moves", False)))
 
 
 def run_demo(args) -> int:
@@ -62,9 +78,7 @@ def run_demo(args) -> int:
     search_env = dataclasses.replace(cfg.env, expert="search", expert_stop_heading=max(cfg.env.expert_stop_heading,
                                                                                         cfg.env.turn_angle / 2))
     # (directory, label, agent kind, policy, checkpoint, config): the first one gets the video and the map
-    runs = [(f"policy{i}" if i else "policy", _label(c, p), "policy", pol, p,
-             dataclasses.replace(cfg, model=c.model, env=dataclasses.replace(cfg.env, **{
-                 k: getattr(c.env, k) for k in ("resolution", "num_actions", "detections")})))
+    runs = [(f"policy{i}" if i else "policy", _label(c, p), "policy", pol, p, _settings(cfg, c, p))
             for i, (p, pol, c) in enumerate(policies)]
     runs += [("oracle", "oracle (upper bound)", "oracle", None, None, cfg),
              ("search", "searching expert", "oracle", None, None, dataclasses.replace(cfg, env=search_env)),
@@ -77,7 +91,7 @@ def run_demo(args) -> int:
             key = (c.env.resolution, c.env.num_actions, c.env.detections, c.env.expert)
             if key not in envs:
                 envs[key] = make_eval_envs(c, episodes)
-            c = dataclasses.replace(c, eval=dataclasses.replace(cfg.eval, agent=kind, video=name == shown,
+            c = dataclasses.replace(c, eval=dataclasses.replace(c.eval, agent=kind, video=name == shown,
                                                                 maps=name == shown))
             summaries[name], _ = evaluate(c, policy, checkpoint=str(ckpt) if ckpt else None, out=str(out / name),
                                           quiet=name != shown, envs=envs[key], episodes=episodes)
@@ -85,9 +99,10 @@ def run_demo(args) -> int:
         for e in envs.values():
             e.close()
     print(f"\nsame {len(episodes)} test episodes, all agents (SR and SPL in %, 95% CI):")
-    print(f"{'agent':<28}{'n':>4}   {'SR':<19}   {'SPL':<19}")
+    width = max(28, 2 + max(len(label) for _, label, *_ in runs))
+    print(f"{'agent':<{width}}{'n':>4}   {'SR':<19}   {'SPL':<19}")
     for name, label, *_ in runs:
-        print(_row(label, summaries[name]))
+        print(_row(label, summaries[name], width))
     videos = sorted((out / shown / "videos").glob("*"))
     if videos:
         shutil.copy(videos[0], out / f"video{videos[0].suffix}")
