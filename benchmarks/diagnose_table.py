@@ -18,6 +18,7 @@ import json
 import math
 from pathlib import Path
 
+from rfsg.bench.docs import labelled, write_block
 from rfsg.eval.diagnose import EpisodeTrace, summarize, verdict
 
 HEADER = ("| agent | episodes | SR [95% CI] | SPL | funnel: in view (view shared) → ≤ 1 m → stopped | wrong STOPs (median m) | at step limit | "
@@ -89,15 +90,11 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     rows = []
     for spec in args.row:
-        label, _, paths = spec.partition("=")
-        if not paths:
-            raise SystemExit(f"--row {spec!r}: expected LABEL=JSON[,JSON...]")
+        label, paths = labelled(spec, "JSON[,JSON...]")
         rows.append((label, paths.split(",")))
     text, _ = table(rows, args.verdicts)
     print(text)
     if args.docs:
-        from rfsg.bench.docs import write_block
-
         write_block(args.docs, f"<!-- diagnose_table:{args.snippet} -->\n", "<!-- /diagnose_table -->", text + "\n")
     return 0
 

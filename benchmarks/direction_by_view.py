@@ -29,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from rfsg.bench.docs import labelled, write_block
+
 END = "<!-- /direction_by_view -->"
 BUCKETS = ((0, 30), (30, 60), (60, 90), (90, 180))
 """|Δyaw| bins, degrees."""
@@ -132,9 +134,7 @@ def main(argv=None) -> int:
 
         from rfsg.rl.checkpoint import load_policy
 
-        label, sep, path = spec.rpartition("=")
-        if not sep or not label:
-            p.error(f"--checkpoint {spec!r}: expected LABEL=CKPT")
+        label, path = labelled(spec, "CKPT")
         torch.set_num_threads(1)
         policy, _ = load_policy(path, "cpu")
         guesses[label] = (predicted_classes(policy, pairs, v, "cpu", wrong=False),
@@ -149,8 +149,6 @@ def main(argv=None) -> int:
                                                "dyaw_quartiles": np.percentile(v["dyaw"], [25, 50, 75]).tolist()},
                                               indent=1))
     if args.docs:
-        from rfsg.bench.docs import write_block
-
         write_block(args.docs, f"<!-- direction_by_view:{args.snippet} -->\n", END, text + "\n")
     return 0
 

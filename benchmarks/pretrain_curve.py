@@ -20,6 +20,8 @@ import argparse
 import json
 from pathlib import Path
 
+from rfsg.bench.docs import labelled, write_block
+
 END = "<!-- /pretrain_curve -->"
 HEADER = ("| run | step | pairs | learner wall clock | view-match STOP AUC (wrong goal) | direction accuracy (wrong goal) "
           "/ majority | action agreement (wrong goal) | position MAE m (wrong goal) | co-visibility AUC among object "
@@ -64,15 +66,11 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     runs = []
     for spec in args.run:
-        label, sep, where = spec.rpartition("=")
-        if not sep or not label:
-            p.error(f"--run {spec!r}: expected LABEL=RUN_DIR")
+        label, where = labelled(spec, "RUN_DIR")
         runs.append((label, Path(where)))
     text = table(runs, args.every)
     print(text)
     if args.docs:
-        from rfsg.bench.docs import write_block
-
         write_block(args.docs, f"<!-- pretrain_curve:{args.snippet} -->\n", END, text + "\n")
     return 0
 

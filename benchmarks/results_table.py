@@ -18,7 +18,7 @@ import json
 import sys
 from pathlib import Path
 
-from rfsg.bench.docs import write_block
+from rfsg.bench.docs import labelled, write_block
 
 AGENTS = ("random", "film", "rfsg", "oracle")
 SPLITS = ("val", "test", "test_unseen")
@@ -100,9 +100,9 @@ def main(argv=None) -> int:
     if args.row:
         rows = []
         for item in args.row:
-            label, sep, path = item.rpartition("=")
-            if not sep or not label or not Path(path).is_file():
-                p.error(f"--row wants LABEL=SUMMARY.json with an existing file, got {item!r}")
+            label, path = labelled(item, "SUMMARY.json")
+            if not Path(path).is_file():
+                p.error(f"--row {item!r}: {path} is not a file")
             rows.append((label, Path(path)))
         table = rows_table(rows)
     elif args.folder:

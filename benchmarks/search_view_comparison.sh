@@ -11,7 +11,7 @@ PY=${PYTHON:-python}
 RFSG=${RFSG:-rfsg}
 export PYTHONUNBUFFERED=1
 again() { [ -f "$1/ckpt/latest.pt" ] && echo --resume || true; }
-for arm in film_search_view film_continue_v2; do
+for arm in film_continue_v2 film_search_view; do
   last=runs/grounded/$arm/ckpt/ckpt.0000160.pt  # 81,920 frames = 160 updates of 8 envs x 64 steps
   [ -f $last ] || $RFSG train --config configs/il/grounded/$arm.yaml $(again runs/grounded/$arm)
   for d in easy medium; do

@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from rfsg.bench.docs import labelled, write_block
+
 END = "<!-- /view_funnel -->"
 
 
@@ -105,16 +107,12 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     rows_by_agent = []
     for spec in args.row:
-        label, sep, paths = spec.partition("=")
-        if not sep or not paths:
-            p.error(f"--row {spec!r}: expected LABEL=JSON[,JSON...]")
+        label, paths = labelled(spec, "JSON[,JSON...]")
         split, success_distance, eps = traces(paths.split(","))
         rows_by_agent.append((label, groups(eps, start_scan([e["episode_id"] for e in eps], split), success_distance)))
     text = table(rows_by_agent)
     print(text)
     if args.docs:
-        from rfsg.bench.docs import write_block
-
         write_block(args.docs, f"<!-- view_funnel:{args.snippet} -->\n", END, text + "\n")
     return 0
 
