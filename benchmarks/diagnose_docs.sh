@@ -19,6 +19,10 @@ $PY benchmarks/diagnose_table.py --docs docs/results.md --snippet grounded \
   --row "$(d "RFSG by the same recipe, 368,640, threshold 0.5" rfsg_grounded_64_v1_t0.5)" \
   --row "$(d "the same at its val-tuned threshold 0.15 (shipped rfsg_grounded_64_v1)" rfsg_grounded_64_v1)" \
   --row "$(d "RFSG trained on to 614,400 frames, threshold 0.15 (not shipped)" rfsg_grounded_614k)" >/dev/null
+$PY benchmarks/diagnose_table.py --docs docs/results.md --snippet search_view \
+  --row "$(d "film_grounded_64_v2 (the start)" film_grounded_64_v2)" \
+  --row "$(d "v2 + 81,920, the plain expert" search_view_plain)" \
+  --row "$(d "v2 + 81,920, searching expert, view rule" search_view)" >/dev/null
 $PY benchmarks/diagnose_table.py --docs README.md --snippet readme --verdicts \
   --row "$(d "FiLM film_grounded_64_v2 (val easy + medium, greedy)" film_grounded_64_v2)" \
   --row "$(d "FiLM film_grounded_64_v1 (val easy + medium, greedy)" film_grounded_64_v1)" \

@@ -4,7 +4,9 @@ docs/results.md: SR, SPL and mean steps on every shipped v1 split.
 Runs ``rfsg eval --agent oracle --split S --num-envs 1 env.expert=E env.expert_stop_heading=15`` for E in
 shortest and search (all aligned to the goal view before they STOP, so they differ only in what they
 know), and search with the view rule (``env.search_view_yaw=60``: the goal counts as seen once a frame
-shares its view, not once its position is in view), then writes the table between
+shares its view, not once its position is in view), and the view rule that also counts the goal seen within
+1 m at such a heading (``env.search_seen_within=1``: near the goal its position is beside or behind the
+camera), then writes the table between
 ``<!-- search_table:rows -->`` and ``<!-- /search_table -->``.
 
 usage: python benchmarks/search_table.py [--out outputs/search_table] [--from-json] [--docs docs/results.md]
@@ -19,7 +21,8 @@ import sys
 from pathlib import Path
 
 EXPERTS = {"shortest": ["env.expert=shortest"], "search": ["env.expert=search"],
-           "search, view rule": ["env.expert=search", "env.search_view_yaw=60"]}
+           "search, view rule": ["env.expert=search", "env.search_view_yaw=60"],
+           "search, view rule or within 1 m": ["env.expert=search", "env.search_view_yaw=60", "env.search_seen_within=1"]}
 """Row label -> the rfsg eval overrides of that expert."""
 SPLITS = ("val", "test", "test_unseen")
 REPO = Path(__file__).resolve().parent.parent

@@ -39,6 +39,7 @@ def test_grounded_arms_differ_only_where_they_say():
     assert diff(visible, switch) == ["model.stop_switch"]
     # session 10's pair from film_grounded_64_v2: the searching expert with the view rule against the plain one
     assert diff(flat("film_continue_v2"), flat("film_search_view")) == ["env.expert", "env.search_view_yaw"]
+    assert diff(flat("film_search_view"), flat("film_search_view_near")) == ["env.search_seen_within"]
     pre = ROOT / "pretrain"
     dense = config_to_dict(load_config(str(pre / "film_64_dense_snapshot.yaml"), []))
     aligned = config_to_dict(load_config(str(pre / "film_64_aligned_snapshot.yaml"), []))

@@ -67,6 +67,13 @@ class EnvConfig:
     position in view says where the goal camera stands, not what it shows: turned away, the goal image
     shows nothing the frame does, and the shortest path that follows cannot be learned from the frames.
     60: the frame shares the goal image's view (docs/results.md, "What the direction target asks")."""
+    search_seen_within: float = 0.0
+    """Metres. The searching expert also counts the goal as seen from closer than this to it (geodesic),
+    at a heading within ``search_view_yaw``; 0: never. Near the goal its position is beside or behind the
+    camera: on the val traces of the view-rule agent, 922 of the 1,003 steps within 1 m and 60 deg had the
+    goal position out of view, so the view rule alone kept the expert exploring where the frame already
+    shows the goal image, and the student learned to leave it (docs/results.md). 1.0 (the success
+    distance) ends the search there."""
     expert_stop_heading: float = 0.0
     """Degrees. Inside its stop distance the expert (``expert_action`` and the oracle agent) first
     turns in place until its heading is within this of the goal view's, then STOPs, so that the frame
@@ -156,6 +163,8 @@ class EnvConfig:
                               f"heading) or at least {self.turn_angle / 2}")
         if not 0.0 < self.search_view_yaw <= 180.0:
             raise ConfigError(f"env.search_view_yaw must lie in (0, 180] degrees, got {self.search_view_yaw}")
+        if self.search_seen_within < 0:
+            raise ConfigError(f"env.search_seen_within must be >= 0 metres (0: off), got {self.search_seen_within}")
         if self.stop_label_distance < 0:
             raise ConfigError(f"env.stop_label_distance must be >= 0 (0: the success distance), got {self.stop_label_distance}")
         if not 0.0 < self.stop_label_angle <= 180.0:

@@ -528,9 +528,11 @@ class ImageNavEnv(MiniWorldEnv):
     def _remember(self) -> None:
         """The searching expert's memory takes in the current view (env.expert=search)."""
         if self._search is not None:
-            view = self._angle() <= math.radians(self.cfg.search_view_yaw) + 1e-9
+            cfg = self.cfg
+            view = self._angle() <= math.radians(cfg.search_view_yaw) + 1e-9
+            near = self._distance < cfg.search_seen_within
             self._search.observe(float(self.agent.pos[0]), float(self.agent.pos[2]), float(self.agent.dir),
-                                 view and self.goal_in_view())
+                                 view and (near or self.goal_in_view()))
 
     def intersect(self, ent, pos, radius):
         """MiniWorld's collision test; for the agent, ``_collides`` (tested equal to MiniWorld's loop over

@@ -465,7 +465,7 @@ def evaluate_pairs(policy, pairs: ViewPairs, batches, device, success_distance: 
 
 
 RENDER_KEYS = ("goals_per_scene", "near_per_goal", "near_radius", "far_per_scene", "landmark_per_goal")
-UNRENDERED_ENV_KEYS = ("search_view_yaw", "stop_label_distance")
+UNRENDERED_ENV_KEYS = ("search_view_yaw", "search_seen_within", "stop_label_distance")
 """Env settings added after the cache name's recipe that change no view or label of the pairs: left out of
 it, so that the caches rendered before them stay valid."""
 

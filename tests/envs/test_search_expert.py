@@ -128,3 +128,33 @@ def test_view_rule_counts_the_goal_seen_only_once_its_view_was_shared():
     finally:
         view.close()
         position.close()
+
+
+def test_seen_within_ends_the_search_where_the_frame_shows_the_goal_but_not_its_position():
+    """env.search_seen_within: 0.6 m in front of the goal camera, facing its way, the frame shows what the
+    goal image shows while the goal position is behind the camera. The view rule alone keeps exploring
+    there; with the radius the goal counts as seen, and the expert still reaches the goals."""
+    picked = {}
+    for within, want in ((0.0, False), (1.0, True)):
+        env = _env(search_view_yaw=60.0, search_seen_within=within)
+        try:
+            env.reset(seed=0)
+            for ep in load_episodes(episode_set_path("v1/val_easy")):
+                env.reset(options={"episode": ep})
+                d = env._goal_dir
+                x, z = ep.goal_xz[0] + 0.6 * math.cos(d), ep.goal_xz[1] - 0.6 * math.sin(d)
+                if env._search.goal_seen or not env._field.lookup(x, z) < 1.0:
+                    continue
+                env.place_agent(x, z, d)
+                assert not env.goal_in_view(), ep.episode_id
+                assert env._search.goal_seen is want, ep.episode_id
+                picked[within] = ep.episode_id
+                break
+            else:
+                pytest.fail("no val easy episode with a free cell 0.6 m in front of its goal camera")
+            if within:
+                for ep in load_episodes(episode_set_path("v1/val_easy"))[:8]:
+                    assert _run(env, ep)[2]["success"] == 1.0, ep.episode_id
+        finally:
+            env.close()
+    assert picked[0.0] == picked[1.0]

@@ -23,4 +23,5 @@ def test_table_from_summaries(tmp_path):
     assert "| shortest | val | 150 | 100.0 | 90.0 | 30.0 |" in text
     assert "| search | test_unseen | 150 | 99.0 | 78.0 | 42.0 |" in text
     assert "| search, view rule | val | 150 | 98.0 | 70.0 | 50.0 |" in text
+    assert "| search, view rule or within 1 m | val | 150 | 97.0 | 60.0 | 60.0 |" in text
     assert (tmp_path / "search_view_rule_val.json").is_file()
