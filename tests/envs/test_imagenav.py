@@ -152,6 +152,21 @@ def test_unknown_options_and_splits_list_valid_values():
         ImageNavEnv(split="testing")
 
 
+@pytest.mark.parametrize("option, value, message", [
+    ("search_seen_within", -0.5, "env.search_seen_within must be >= 0 metres"),
+    ("search_view_yaw", 0.0, r"env.search_view_yaw must lie in \(0, 180\]"),
+    ("stop_label_distance", -1.0, "env.stop_label_distance must be >= 0"),
+    ("stop_label_angle", 200.0, r"env.stop_label_angle must lie in \(0, 180\]"),
+    ("near_start_fraction", 1.5, r"env.near_start_fraction must lie in \[0, 1\]"),
+])
+def test_label_and_search_options_out_of_range_name_the_option(option, value, message):
+    from rfsg.envs.config import EnvConfig
+
+    EnvConfig().validate()  # the defaults pass, so the error below comes from the one option changed
+    with pytest.raises(ConfigError, match=message):
+        dataclasses.replace(EnvConfig(), **{option: value}).validate()
+
+
 def test_episode_list_plays_in_order(env):
     from rfsg.envs.imagenav import ImageNavEnv
 
