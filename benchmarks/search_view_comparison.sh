@@ -2,20 +2,23 @@
 # Issue 22's searching expert with the view rule, at a fixed budget from film_grounded_64_v2.pt: 81,920 DAgger
 # frames each, same seed, with the plain expert (configs/il/grounded/film_continue_v2.yaml), the view-rule
 # searching expert (film_search_view.yaml, env.search_view_yaw=60) and the same with the goal also counted seen
-# within 1 m (film_search_view_near.yaml, env.search_seen_within=1). Each is measured on the 100 val easy +
+# within 1 m (film_search_view_near.yaml, env.search_seen_within=1); then that arm trained on for 245,760 more
+# frames from its committed snapshot (film_search_view_near_continue.yaml). Each is measured on the 100 val easy +
 # medium episodes by rfsg diagnose (greedy; traces kept gzipped in docs/data/diagnose/, the table written by
 # benchmarks/diagnose_docs.sh) and by rfsg eval with sampled moves, seeds 101 and 1 (per-episode files in
 # docs/data/stop_threshold/, the tables in docs/results.md, stop_threshold:search_view_*). Resumable: a
-# finished step is skipped, a killed one resumes. About 45 minutes an arm on 2 vCPUs alone.
+# finished step is skipped, a killed one resumes. About 45 minutes an arm on 2 vCPUs alone, the last about 100.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python}
 RFSG=${RFSG:-rfsg}
 export PYTHONUNBUFFERED=1
 again() { [ -f "$1/ckpt/latest.pt" ] && echo --resume || true; }
-for spec in film_continue_v2:search_view_plain film_search_view:search_view film_search_view_near:search_view_near; do
-  arm=${spec%%:*} name=${spec##*:}
-  last=runs/grounded/$arm/ckpt/ckpt.0000160.pt  # 81,920 frames = 160 updates of 8 envs x 64 steps
+# arm:name:updates (8 envs x 64 steps = 512 frames an update)
+for spec in film_continue_v2:search_view_plain:160 film_search_view:search_view:160 \
+            film_search_view_near:search_view_near:160 film_search_view_near_continue:search_view_near_continue:480; do
+  IFS=: read -r arm name updates <<< "$spec"
+  last=runs/grounded/$arm/ckpt/ckpt.$(printf %07d "$updates").pt
   [ -f $last ] || $RFSG train --config configs/il/grounded/$arm.yaml $(again runs/grounded/$arm)
   for d in easy medium; do
     out=docs/data/diagnose/$name.val_$d.json.gz
