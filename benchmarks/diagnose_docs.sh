@@ -23,7 +23,8 @@ $PY benchmarks/diagnose_table.py --docs docs/results.md --snippet search_view \
   --row "$(d "film_grounded_64_v2 (the start)" film_grounded_64_v2)" \
   --row "$(d "v2 + 81,920, the plain expert" search_view_plain)" \
   --row "$(d "v2 + 81,920, searching expert, view rule" search_view)" \
-  --row "$(d "v2 + 81,920, searching expert, view rule or within 1 m" search_view_near)" >/dev/null
+  --row "$(d "v2 + 81,920, searching expert, view rule or within 1 m" search_view_near)" \
+  --row "$(d "the same trained on for 245,760 more" search_view_near_continue)" >/dev/null
 $PY benchmarks/diagnose_table.py --docs README.md --snippet readme --verdicts \
   --row "$(d "FiLM film_grounded_64_v2 (val easy + medium, greedy)" film_grounded_64_v2)" \
   --row "$(d "FiLM film_grounded_64_v1 (val easy + medium, greedy)" film_grounded_64_v1)" \

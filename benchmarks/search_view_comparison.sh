@@ -3,7 +3,8 @@
 # frames each, same seed, with the plain expert (configs/il/grounded/film_continue_v2.yaml), the view-rule
 # searching expert (film_search_view.yaml, env.search_view_yaw=60) and the same with the goal also counted seen
 # within 1 m (film_search_view_near.yaml, env.search_seen_within=1); then that arm trained on for 245,760 more
-# frames from its committed snapshot (film_search_view_near_continue.yaml). Each is measured on the 100 val easy +
+# frames from its committed snapshot (film_search_view_near_continue.yaml), then paired against v2 over three
+# seeds (benchmarks/paired_comparison.py). Each is measured on the 100 val easy +
 # medium episodes by rfsg diagnose (greedy; traces kept gzipped in docs/data/diagnose/, the table written by
 # benchmarks/diagnose_docs.sh) and by rfsg eval with sampled moves, seeds 101 and 1 (per-episode files in
 # docs/data/stop_threshold/, the tables in docs/results.md, stop_threshold:search_view_*). Resumable: a
@@ -14,10 +15,11 @@ PY=${PYTHON:-python}
 RFSG=${RFSG:-rfsg}
 export PYTHONUNBUFFERED=1
 again() { [ -f "$1/ckpt/latest.pt" ] && echo --resume || true; }
-# arm:name:updates (8 envs x 64 steps = 512 frames an update)
-for spec in film_continue_v2:search_view_plain:160 film_search_view:search_view:160 \
-            film_search_view_near:search_view_near:160 film_search_view_near_continue:search_view_near_continue:480; do
-  IFS=: read -r arm name updates <<< "$spec"
+# arm:name:updates:seeds of the sampled moves (8 envs x 64 steps = 512 frames an update)
+for spec in film_continue_v2:search_view_plain:160:101,1 film_search_view:search_view:160:101,1 \
+            film_search_view_near:search_view_near:160:101,1 \
+            film_search_view_near_continue:search_view_near_continue:480:101,1,2; do
+  IFS=: read -r arm name updates seeds <<< "$spec"
   last=runs/grounded/$arm/ckpt/ckpt.$(printf %07d "$updates").pt
   [ -f $last ] || $RFSG train --config configs/il/grounded/$arm.yaml $(again runs/grounded/$arm)
   for d in easy medium; do
@@ -26,7 +28,14 @@ for spec in film_continue_v2:search_view_plain:160 film_search_view:search_view:
     OMP_NUM_THREADS=1 $RFSG diagnose --checkpoint $last --split val --difficulty $d --probe-episodes 20 --json runs/grounded/diag_$arm.val_$d.json
     gzip -9 -c runs/grounded/diag_$arm.val_$d.json > $out
   done
-  OMP_NUM_THREADS=1 $PY benchmarks/stop_threshold.py --checkpoint $last --thresholds 0.5 --moves-seeds 101,1 \
+  OMP_NUM_THREADS=1 $PY benchmarks/stop_threshold.py --checkpoint $last --thresholds 0.5 --moves-seeds $seeds \
     --out docs/data/stop_threshold/$name --docs docs/results.md --snippet search_view_$arm
 done
+# The trained-on arm against v2, three seeds each, paired over the 100 episodes (v2's seed-2 runs are
+# added to its sweep's folder; its table in docs/results.md is stop_threshold:film_v2).
+OMP_NUM_THREADS=1 $PY benchmarks/stop_threshold.py --checkpoint rfsg/data/checkpoints/film_grounded_64_v2.pt \
+  --thresholds 0.5 --moves-seeds 2 --out docs/data/stop_threshold/film_v2 --json runs/grounded/film_v2_s2.json >/dev/null
+runs() { for s in 101 1 2; do for d in easy medium; do printf '%s,' "docs/data/stop_threshold/$1/t0.5_moves_s${s}_$d/episodes.csv"; done; done; }
+$PY benchmarks/paired_comparison.py --a "film_grounded_64_v2=$(runs film_v2)" \
+  --b "+ 245,760 more, searching expert=$(runs search_view_near_continue)" --docs docs/results.md --snippet near_continue
 PYTHON=$PY benchmarks/diagnose_docs.sh

@@ -1,0 +1,95 @@
+"""Two agents on the same episodes, each run with several seeds: is the difference more than noise?
+
+One seed's SR on 100 episodes has a 95% CI of about +-0.10, and two seeds of one agent have differed
+by 0.13 (docs/results.md), so two agents' CIs overlap for any gain this project can reach in a session.
+Pairing removes most of that: each episode's success (and SPL) is averaged over the agent's runs, the
+per-episode differences B - A are taken, and their mean gets a seeded percentile bootstrap interval
+(:func:`rfsg.eval.metrics.bootstrap_interval`) over episodes. Both sides must hold the same episodes, each
+the same number of times.
+
+usage: python benchmarks/paired_comparison.py --a "v2=RUN1/episodes.csv,RUN2/episodes.csv" \\
+           --b "near=RUN3/episodes.csv,..." [--docs PAGE --snippet NAME]
+
+A run is one ``rfsg eval`` per-episode CSV (a difficulty each); list every CSV of every seed. With
+``--docs`` the table goes between ``<!-- paired_comparison:NAME -->`` and ``<!-- /paired_comparison -->``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections import Counter, defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from rfsg.bench.docs import labelled, write_block
+from rfsg.eval.metrics import bootstrap_interval, read_csv
+
+END = "<!-- /paired_comparison -->"
+
+
+def per_episode(csvs: list[str]) -> dict[str, dict[str, float]]:
+    """-> {episode_id: {"sr", "spl", "runs"}}: each episode's mean over the runs that hold it."""
+    runs: dict[str, list] = defaultdict(list)
+    for path in csvs:
+        if not Path(path).is_file():
+            raise SystemExit(f"{path}: no such per-episode CSV (rfsg eval --out DIR writes DIR/episodes.csv)")
+        for r in read_csv(path):
+            runs[r.episode_id].append(r)
+    return {e: {"sr": float(np.mean([r.success for r in rs])), "spl": float(np.mean([r.spl for r in rs])),
+                "runs": len(rs)} for e, rs in runs.items()}
+
+
+def compare(a: dict, b: dict) -> dict:
+    """Paired B - A over the episodes both hold; raises SystemExit if they hold different ones."""
+    if set(a) != set(b):
+        only_a, only_b = sorted(set(a) - set(b)), sorted(set(b) - set(a))
+        raise SystemExit(f"the two sides hold different episodes: only in A {only_a[:3]} ({len(only_a)}), "
+                         f"only in B {only_b[:3]} ({len(only_b)}); give each side the same difficulties")
+    for side, name in ((a, "A"), (b, "B")):
+        counts = Counter(v["runs"] for v in side.values())
+        if len(counts) > 1:
+            raise SystemExit(f"side {name} runs its episodes unequal numbers of times {dict(counts)}: "
+                             f"give every seed's CSV of every difficulty")
+    ids = sorted(a)
+    out = {"episodes": len(ids), "runs_a": a[ids[0]]["runs"], "runs_b": b[ids[0]]["runs"]}
+    for key in ("sr", "spl"):
+        xa = np.array([a[e][key] for e in ids])
+        xb = np.array([b[e][key] for e in ids])
+        out[key] = {"a": float(xa.mean()), "b": float(xb.mean()), "diff": float((xb - xa).mean()),
+                    "ci95": bootstrap_interval(xb - xa)}
+    return out
+
+
+def table(label_a: str, label_b: str, c: dict) -> str:
+    lines = [f"{c['episodes']} episodes, {label_a}: {c['runs_a']} runs each, {label_b}: {c['runs_b']} runs each; "
+             f"paired bootstrap over episodes (written by benchmarks/paired_comparison.py)", "",
+             f"| metric | {label_a} | {label_b} | {label_b} − {label_a} [95% CI] | beyond noise |",
+             "|---|---|---|---|---|"]
+    for key, name in (("sr", "SR"), ("spl", "SPL")):
+        m = c[key]
+        lo, hi = m["ci95"]
+        verdict = "yes, higher" if lo > 0 else "yes, lower" if hi < 0 else "no"
+        lines.append(f"| {name} | {m['a']:.3f} | {m['b']:.3f} | {m['diff']:+.3f} [{lo:+.3f}, {hi:+.3f}] | {verdict} |")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--a", required=True, help="LABEL=CSV,CSV,... (the baseline)")
+    p.add_argument("--b", required=True, help="LABEL=CSV,CSV,... (the candidate)")
+    p.add_argument("--docs", help="markdown page with a <!-- paired_comparison:NAME --> block")
+    p.add_argument("--snippet", default="comparison")
+    args = p.parse_args(argv)
+    (label_a, csv_a), (label_b, csv_b) = labelled(args.a, "CSV,CSV,..."), labelled(args.b, "CSV,CSV,...")
+    c = compare(*(per_episode([c for c in csvs.split(",") if c]) for csvs in (csv_a, csv_b)))
+    text = table(label_a, label_b, c)
+    print(text)
+    if args.docs:
+        write_block(args.docs, f"<!-- paired_comparison:{args.snippet} -->\n", END, text + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,70 @@
+"""benchmarks/paired_comparison.py: two agents, several seeds, the same episodes, paired."""
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+from rfsg.eval.metrics import EpisodeResult, write_csv
+
+REPO = Path(__file__).resolve().parents[2]
+spec = importlib.util.spec_from_file_location("paired_comparison", REPO / "benchmarks" / "paired_comparison.py")
+paired = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(paired)
+
+
+def _run(path, outcomes):
+    """outcomes: one (success, spl) per episode e0, e1, ..."""
+    write_csv([EpisodeResult(f"e{i}", "val/0", "easy", ok, spl, spl, 0.5, 3.0, 4.0, 50, 0, True)
+               for i, (ok, spl) in enumerate(outcomes)], path)
+    return str(path)
+
+
+def test_the_mean_difference_is_the_hand_computed_per_episode_average(tmp_path):
+    # A: seed 1 solves e0, seed 2 solves e0 and e1 -> per episode SR 1, 0.5, 0, 0
+    a = [_run(tmp_path / "a1.csv", [(True, 0.5), (False, 0.0), (False, 0.0), (False, 0.0)]),
+         _run(tmp_path / "a2.csv", [(True, 0.7), (True, 0.4), (False, 0.0), (False, 0.0)])]
+    # B: solves e0..e2 in both seeds -> per episode SR 1, 1, 1, 0
+    b = [_run(tmp_path / "b1.csv", [(True, 0.2), (True, 0.2), (True, 0.2), (False, 0.0)]),
+         _run(tmp_path / "b2.csv", [(True, 0.2), (True, 0.2), (True, 0.2), (False, 0.0)])]
+    c = paired.compare(paired.per_episode(a), paired.per_episode(b))
+    assert c["episodes"] == 4 and c["runs_a"] == c["runs_b"] == 2
+    assert c["sr"]["a"] == pytest.approx(1.5 / 4) and c["sr"]["b"] == pytest.approx(0.75)
+    assert c["sr"]["diff"] == pytest.approx((0 + 0.5 + 1 + 0) / 4)
+    assert c["spl"]["a"] == pytest.approx((0.6 + 0.2) / 4) and c["spl"]["diff"] == pytest.approx(0.6 / 4 - 0.2)
+
+
+def test_a_clear_gain_is_beyond_noise_and_an_agent_against_itself_is_not(tmp_path):
+    n = 60
+    base = [_run(tmp_path / f"a{s}.csv", [((i + s) % 3 == 0, 0.3 * ((i + s) % 3 == 0)) for i in range(n)])
+            for s in range(2)]
+    better = [_run(tmp_path / f"b{s}.csv", [((i + s) % 3 != 2, 0.3 * ((i + s) % 3 != 2)) for i in range(n)])
+              for s in range(2)]
+    gain = paired.compare(paired.per_episode(base), paired.per_episode(better))
+    assert gain["sr"]["ci95"][0] > 0.2
+    same = paired.compare(paired.per_episode(base), paired.per_episode(base[::-1]))
+    assert same["sr"]["diff"] == 0 and same["sr"]["ci95"] == (0.0, 0.0)
+    text = paired.table("v2", "near", gain)
+    assert "| SR |" in text and text.splitlines()[-2].endswith("| yes, higher |")
+
+
+def test_different_episodes_or_missing_seeds_are_named(tmp_path):
+    a = [_run(tmp_path / "a.csv", [(True, 0.5)] * 3)]
+    fewer = [_run(tmp_path / "b.csv", [(True, 0.5)] * 2)]
+    with pytest.raises(SystemExit, match="different episodes: only in A \\['e2'\\]"):
+        paired.compare(paired.per_episode(a), paired.per_episode(fewer))
+    uneven = a + fewer
+    with pytest.raises(SystemExit, match="unequal numbers of times"):
+        paired.compare(paired.per_episode(uneven), paired.per_episode(uneven))
+    with pytest.raises(SystemExit, match="no such per-episode CSV"):
+        paired.per_episode([str(tmp_path / "missing.csv")])
+
+
+def test_the_table_fills_the_docs_block(tmp_path):
+    a = [_run(tmp_path / "a.csv", [(True, 0.5), (False, 0.0)])]
+    b = [_run(tmp_path / "b.csv", [(True, 0.5), (True, 0.5)])]
+    doc = tmp_path / "page.md"
+    doc.write_text("x\n<!-- paired_comparison:near -->\nold\n<!-- /paired_comparison -->\ny\n")
+    assert paired.main(["--a", f"v2={a[0]}", "--b", f"near={b[0]}", "--docs", str(doc), "--snippet", "near"]) == 0
+    text = doc.read_text()
+    assert "old" not in text and "| SR | 0.500 | 1.000 | +0.500" in text and text.endswith("y\n")
