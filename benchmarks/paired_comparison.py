@@ -8,9 +8,10 @@ per-episode differences B - A are taken, and their mean gets a seeded percentile
 the same number of times.
 
 usage: python benchmarks/paired_comparison.py --a "v2=RUN1/episodes.csv,RUN2/episodes.csv" \\
-           --b "near=RUN3/episodes.csv,..." [--docs PAGE --snippet NAME]
+           --b "near=RUN3/episodes.csv,..." [--b ...] [--docs PAGE --snippet NAME]
 
-A run is one ``rfsg eval`` per-episode CSV (a difficulty each); list every CSV of every seed. With
+A run is one ``rfsg eval`` per-episode CSV (a difficulty each); list every CSV of every seed. Each
+``--b`` is a candidate, paired with the baseline ``--a``, two rows (SR, SPL) each. With
 ``--docs`` the table goes between ``<!-- paired_comparison:NAME -->`` and ``<!-- /paired_comparison -->``.
 """
 
@@ -62,29 +63,36 @@ def compare(a: dict, b: dict) -> dict:
     return out
 
 
-def table(label_a: str, label_b: str, c: dict) -> str:
-    lines = [f"{c['episodes']} episodes, {label_a}: {c['runs_a']} runs each, {label_b}: {c['runs_b']} runs each; "
-             f"paired bootstrap over episodes (written by benchmarks/paired_comparison.py)", "",
-             f"| metric | {label_a} | {label_b} | {label_b} − {label_a} [95% CI] | beyond noise |",
-             "|---|---|---|---|---|"]
-    for key, name in (("sr", "SR"), ("spl", "SPL")):
-        m = c[key]
-        lo, hi = m["ci95"]
-        verdict = "yes, higher" if lo > 0 else "yes, lower" if hi < 0 else "no"
-        lines.append(f"| {name} | {m['a']:.3f} | {m['b']:.3f} | {m['diff']:+.3f} [{lo:+.3f}, {hi:+.3f}] | {verdict} |")
+def table(label_a: str, rows: list[tuple[str, dict]]) -> str:
+    """``rows``: (candidate label, :func:`compare` result) each, all against the baseline ``label_a``."""
+    c0 = rows[0][1]
+    lines = [f"{c0['episodes']} episodes, {c0['runs_a']} runs each of the baseline {label_a}; paired bootstrap over "
+             f"episodes (written by benchmarks/paired_comparison.py)", "",
+             f"| candidate | runs an episode | metric | {label_a} | candidate | candidate − {label_a} [95% CI] | beyond noise |",
+             "|---|---|---|---|---|---|---|"]
+    for label_b, c in rows:
+        for key, name in (("sr", "SR"), ("spl", "SPL")):
+            m = c[key]
+            lo, hi = m["ci95"]
+            verdict = "yes, higher" if lo > 0 else "yes, lower" if hi < 0 else "no"
+            lines.append(f"| {label_b} | {c['runs_b']} | {name} | {m['a']:.3f} | {m['b']:.3f} | "
+                         f"{m['diff']:+.3f} [{lo:+.3f}, {hi:+.3f}] | {verdict} |")
     return "\n".join(lines)
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--a", required=True, help="LABEL=CSV,CSV,... (the baseline)")
-    p.add_argument("--b", required=True, help="LABEL=CSV,CSV,... (the candidate)")
+    p.add_argument("--b", required=True, action="append", help="LABEL=CSV,CSV,... (a candidate; repeatable)")
     p.add_argument("--docs", help="markdown page with a <!-- paired_comparison:NAME --> block")
     p.add_argument("--snippet", default="comparison")
     args = p.parse_args(argv)
-    (label_a, csv_a), (label_b, csv_b) = labelled(args.a, "CSV,CSV,..."), labelled(args.b, "CSV,CSV,...")
-    c = compare(*(per_episode([c for c in csvs.split(",") if c]) for csvs in (csv_a, csv_b)))
-    text = table(label_a, label_b, c)
+    def side(spec):
+        label, csvs = labelled(spec, "CSV,CSV,...")
+        return label, per_episode([c for c in csvs.split(",") if c])
+
+    label_a, a = side(args.a)
+    text = table(label_a, [(label_b, compare(a, b)) for label_b, b in map(side, args.b)])
     print(text)
     if args.docs:
         write_block(args.docs, f"<!-- paired_comparison:{args.snippet} -->\n", END, text + "\n")

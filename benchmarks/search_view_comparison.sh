@@ -35,7 +35,12 @@ done
 # added to its sweep's folder; its table in docs/results.md is stop_threshold:film_v2).
 OMP_NUM_THREADS=1 $PY benchmarks/stop_threshold.py --checkpoint rfsg/data/checkpoints/film_grounded_64_v2.pt \
   --thresholds 0.5 --moves-seeds 2 --out docs/data/stop_threshold/film_v2 --json runs/grounded/film_v2_s2.json >/dev/null
-runs() { for s in 101 1 2; do for d in easy medium; do printf '%s,' "docs/data/stop_threshold/$1/t0.5_moves_s${s}_$d/episodes.csv"; done; done; }
-$PY benchmarks/paired_comparison.py --a "film_grounded_64_v2=$(runs film_v2)" \
-  --b "+ 245,760 more, searching expert=$(runs search_view_near_continue)" --docs docs/results.md --snippet near_continue
+runs() { for s in $2; do for d in easy medium; do printf '%s,' "docs/data/stop_threshold/$1/t0.5_moves_s${s}_$d/episodes.csv"; done; done; }
+$PY benchmarks/paired_comparison.py --a "film_grounded_64_v2=$(runs film_v2 '101 1 2')" \
+  --b "+ 245,760 more, searching expert=$(runs search_view_near_continue '101 1 2')" --docs docs/results.md --snippet near_continue
+# Every arm against v2 on the two seeds they all have.
+$PY benchmarks/paired_comparison.py --a "film_grounded_64_v2=$(runs film_v2 '101 1')" \
+  --b "plain expert=$(runs search_view_plain '101 1')" --b "view rule=$(runs search_view '101 1')" \
+  --b "view rule or within 1 m=$(runs search_view_near '101 1')" \
+  --b "the same + 245,760=$(runs search_view_near_continue '101 1')" --docs docs/results.md --snippet search_view_two_seeds
 PYTHON=$PY benchmarks/diagnose_docs.sh

@@ -44,8 +44,10 @@ def test_a_clear_gain_is_beyond_noise_and_an_agent_against_itself_is_not(tmp_pat
     assert gain["sr"]["ci95"][0] > 0.2
     same = paired.compare(paired.per_episode(base), paired.per_episode(base[::-1]))
     assert same["sr"]["diff"] == 0 and same["sr"]["ci95"] == (0.0, 0.0)
-    text = paired.table("v2", "near", gain)
-    assert "| SR |" in text and text.splitlines()[-2].endswith("| yes, higher |")
+    text = paired.table("v2", [("near", gain), ("itself", same)])
+    rows = text.splitlines()[-4:]
+    assert rows[0].startswith("| near | 2 | SR |") and rows[0].endswith("| yes, higher |")
+    assert rows[2].startswith("| itself | 2 | SR |") and rows[2].endswith("| no |")
 
 
 def test_different_episodes_or_missing_seeds_are_named(tmp_path):
@@ -65,6 +67,8 @@ def test_the_table_fills_the_docs_block(tmp_path):
     b = [_run(tmp_path / "b.csv", [(True, 0.5), (True, 0.5)])]
     doc = tmp_path / "page.md"
     doc.write_text("x\n<!-- paired_comparison:near -->\nold\n<!-- /paired_comparison -->\ny\n")
-    assert paired.main(["--a", f"v2={a[0]}", "--b", f"near={b[0]}", "--docs", str(doc), "--snippet", "near"]) == 0
+    assert paired.main(["--a", f"v2={a[0]}", "--b", f"near={b[0]}", "--b", f"same={a[0]}",
+                        "--docs", str(doc), "--snippet", "near"]) == 0
     text = doc.read_text()
-    assert "old" not in text and "| SR | 0.500 | 1.000 | +0.500" in text and text.endswith("y\n")
+    assert "old" not in text and text.endswith("y\n")
+    assert "| near | 1 | SR | 0.500 | 1.000 | +0.500" in text and "| same | 1 | SR | 0.500 | 0.500 | +0.000" in text
