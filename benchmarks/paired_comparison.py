@@ -10,7 +10,9 @@ the same number of times.
 usage: python benchmarks/paired_comparison.py --a "v2=RUN1/episodes.csv,RUN2/episodes.csv" \\
            --b "near=RUN3/episodes.csv,..." [--b ...] [--docs PAGE --snippet NAME]
 
-A run is one ``rfsg eval`` per-episode CSV (a difficulty each); list every CSV of every seed. Each
+A run is one ``rfsg eval`` per-episode CSV (a difficulty each); list every CSV of every seed, or name a
+folder of ``benchmarks/stop_threshold.py`` runs (``LABEL=FOLDER``), which stands for its runs at
+``--threshold`` with sampled moves for each of ``--seeds`` on each of ``--difficulties``. Each
 ``--b`` is a candidate, paired with the baseline ``--a``, two rows (SR, SPL) each. With
 ``--docs`` the table goes between ``<!-- paired_comparison:NAME -->`` and ``<!-- /paired_comparison -->``.
 """
@@ -18,6 +20,7 @@ A run is one ``rfsg eval`` per-episode CSV (a difficulty each); list every CSV o
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import sys
 from collections import Counter, defaultdict
 from pathlib import Path
@@ -28,6 +31,14 @@ from rfsg.bench.docs import labelled, write_block
 from rfsg.eval.metrics import bootstrap_interval, read_csv
 
 END = "<!-- /paired_comparison -->"
+
+
+def sweep_csvs(folder: str, threshold: float, seeds: list[int], difficulties: list[str]) -> list[str]:
+    """A stop_threshold.py folder -> the per-episode CSVs of its sampled-moves runs, named as it names them."""
+    spec = importlib.util.spec_from_file_location("stop_threshold", Path(__file__).with_name("stop_threshold.py"))
+    sweep = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(sweep)
+    return [str(sweep.run_dir(Path(folder), threshold, d, s) / "episodes.csv") for s in seeds for d in difficulties]
 
 
 def per_episode(csvs: list[str]) -> dict[str, dict[str, float]]:
@@ -84,12 +95,19 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--a", required=True, help="LABEL=CSV,CSV,... (the baseline)")
     p.add_argument("--b", required=True, action="append", help="LABEL=CSV,CSV,... (a candidate; repeatable)")
+    p.add_argument("--seeds", default="101,1", help="LABEL=FOLDER: the sampled-moves seeds to read")
+    p.add_argument("--difficulties", default="easy,medium", help="LABEL=FOLDER: the difficulties to read")
+    p.add_argument("--threshold", type=float, default=0.5, help="LABEL=FOLDER: the model.stop_threshold to read")
     p.add_argument("--docs", help="markdown page with a <!-- paired_comparison:NAME --> block")
     p.add_argument("--snippet", default="comparison")
     args = p.parse_args(argv)
     def side(spec):
-        label, csvs = labelled(spec, "CSV,CSV,...")
-        return label, per_episode([c for c in csvs.split(",") if c])
+        label, value = labelled(spec, "CSV,CSV,... or FOLDER")
+        if Path(value).is_dir():
+            csvs = sweep_csvs(value, args.threshold, [int(s) for s in args.seeds.split(",")], args.difficulties.split(","))
+        else:
+            csvs = [c for c in value.split(",") if c]
+        return label, per_episode(csvs)
 
     label_a, a = side(args.a)
     text = table(label_a, [(label_b, compare(a, b)) for label_b, b in map(side, args.b)])

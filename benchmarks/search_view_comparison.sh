@@ -6,7 +6,7 @@
 # frames from its committed snapshot (film_search_view_near_continue.yaml), then paired against v2 over three
 # seeds (benchmarks/paired_comparison.py). Each is measured on the 100 val easy +
 # medium episodes by rfsg diagnose (greedy; traces kept gzipped in docs/data/diagnose/, the table written by
-# benchmarks/diagnose_docs.sh) and by rfsg eval with sampled moves, seeds 101 and 1 (per-episode files in
+# benchmarks/diagnose_docs.sh) and by rfsg eval with sampled moves, seeds 101 and 1 (and 2 for the trained-on arm; per-episode files in
 # docs/data/stop_threshold/, the tables in docs/results.md, stop_threshold:search_view_*). Resumable: a
 # finished step is skipped, a killed one resumes. About 45 minutes an arm on 2 vCPUs alone, the last about 100.
 set -euo pipefail
@@ -33,14 +33,16 @@ for spec in film_continue_v2:search_view_plain:160:101,1 film_search_view:search
 done
 # The trained-on arm against v2, three seeds each, paired over the 100 episodes (v2's seed-2 runs are
 # added to its sweep's folder; its table in docs/results.md is stop_threshold:film_v2).
-OMP_NUM_THREADS=1 $PY benchmarks/stop_threshold.py --checkpoint rfsg/data/checkpoints/film_grounded_64_v2.pt \
-  --thresholds 0.5 --moves-seeds 2 --out docs/data/stop_threshold/film_v2 --json runs/grounded/film_v2_s2.json >/dev/null
-runs() { for s in $2; do for d in easy medium; do printf '%s,' "docs/data/stop_threshold/$1/t0.5_moves_s${s}_$d/episodes.csv"; done; done; }
-$PY benchmarks/paired_comparison.py --a "film_grounded_64_v2=$(runs film_v2 '101 1 2')" \
-  --b "+ 245,760 more, searching expert=$(runs search_view_near_continue '101 1 2')" --docs docs/results.md --snippet near_continue
+for d in easy medium; do
+  where=docs/data/stop_threshold/film_v2/t0.5_moves_s2_$d
+  [ -f $where/episodes.csv ] || OMP_NUM_THREADS=1 $RFSG eval --checkpoint rfsg/data/checkpoints/film_grounded_64_v2.pt \
+    --split val --difficulty $d --num-envs 1 --sample-moves --seed 2 --out $where model.stop_threshold=0.5
+done
+S=docs/data/stop_threshold
+$PY benchmarks/paired_comparison.py --seeds 101,1,2 --a "film_grounded_64_v2=$S/film_v2" \
+  --b "+ 245,760 more, searching expert=$S/search_view_near_continue" --docs docs/results.md --snippet near_continue
 # Every arm against v2 on the two seeds they all have.
-$PY benchmarks/paired_comparison.py --a "film_grounded_64_v2=$(runs film_v2 '101 1')" \
-  --b "plain expert=$(runs search_view_plain '101 1')" --b "view rule=$(runs search_view '101 1')" \
-  --b "view rule or within 1 m=$(runs search_view_near '101 1')" \
-  --b "the same + 245,760=$(runs search_view_near_continue '101 1')" --docs docs/results.md --snippet search_view_two_seeds
+$PY benchmarks/paired_comparison.py --seeds 101,1 --a "film_grounded_64_v2=$S/film_v2" \
+  --b "plain expert=$S/search_view_plain" --b "view rule=$S/search_view" --b "view rule or within 1 m=$S/search_view_near" \
+  --b "the same + 245,760=$S/search_view_near_continue" --docs docs/results.md --snippet search_view_two_seeds
 PYTHON=$PY benchmarks/diagnose_docs.sh

@@ -30,10 +30,15 @@ REPO = Path(__file__).resolve().parent.parent
 END = "<!-- /stop_threshold -->"
 
 
+def run_dir(out: Path, threshold: float, difficulty: str, moves_seed: int | None = None) -> Path:
+    """The folder of one run of a sweep in ``out`` (benchmarks/paired_comparison.py reads sweeps by it too)."""
+    kind = "" if moves_seed is None else f"_moves_s{moves_seed}"
+    return Path(out) / f"t{threshold:g}{kind}_{difficulty}"
+
+
 def run(checkpoint: str, threshold: float, difficulty: str, out: Path, moves_seed: int | None = None) -> Path:
     """One ``rfsg eval`` (greedy, or with ``moves_seed`` greedy STOP and sampled moves); -> its per-episode CSV."""
-    kind = "" if moves_seed is None else f"_moves_s{moves_seed}"
-    where = out / f"t{threshold:g}{kind}_{difficulty}"
+    where = run_dir(out, threshold, difficulty, moves_seed)
     csv = where / "episodes.csv"
     if not csv.is_file():
         moves = [] if moves_seed is None else ["--sample-moves", "--seed", str(moves_seed)]
@@ -105,8 +110,7 @@ def main(argv=None) -> int:
     max_steps = Config().eval.max_steps
     seeds = [None] + [int(x) for x in args.moves_seeds.split(",") if x]
     def done(t, s):
-        kind = "" if s is None else f"_moves_s{s}"
-        return all((out / f"t{t:g}{kind}_{d}" / "episodes.csv").is_file() for d in difficulties)
+        return all((run_dir(out, t, d, s) / "episodes.csv").is_file() for d in difficulties)
 
     rows = [row([run(args.checkpoint, t, d, out, s) for d in difficulties], t, max_steps, s)
             for t in thresholds for s in seeds if not args.existing or done(t, s)]

@@ -135,6 +135,19 @@ def greedy_stop_sampled_moves(logits: torch.Tensor, generator: torch.Generator |
     return torch.where(probs.argmax(-1) == 0, torch.zeros_like(drawn), drawn)
 
 
+def move_log_probs(logits: torch.Tensor, actions: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """(..., A) logits and (...) actions of :func:`greedy_stop_sampled_moves` -> (log-probability,
+    entropy), each (...), of the policy that function draws from (``ppo.sample_moves``): a move's
+    log-probability under the softmax over the moves alone and that softmax's entropy; 0 and 0 at a
+    STOP, which is the greedy decision, not a draw."""
+    moves = F.log_softmax(logits[..., 1:].float(), dim=-1)
+    is_move = actions > 0
+    log_prob = moves.gather(-1, (actions - 1).clamp(min=0).unsqueeze(-1)).squeeze(-1)
+    entropy = -(moves.exp() * moves).sum(-1)
+    zero = torch.zeros_like(log_prob)
+    return torch.where(is_move, log_prob, zero), torch.where(is_move, entropy, zero)
+
+
 def episode_goals(imagegoal: torch.Tensor, masks: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor] | None:
     """The distinct goals of a (T, N) rollout: ``(goal images (M, H, W, 3), index (T * N,))`` with
     ``imagegoal`` flattened time-major equal to ``goals[index]``, one goal per episode segment (a new

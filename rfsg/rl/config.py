@@ -51,6 +51,14 @@ class PPOConfig:
     """PIRLNav fine-tuning: train only the critic (actor and encoder frozen) for this many updates."""
     lr_warmup_updates: int = 0
     """PIRLNav fine-tuning: after the critic warm-up, ramp the learning rate linearly from 0 over this many updates."""
+    sample_moves: bool = False
+    """Rollouts act as ``eval.sample_moves`` does: STOP is the greedy decision, each move is drawn from the
+    softmax over the moves alone. PPO then trains the moves only: its ratio and entropy are those of that
+    softmax, and a STOP, a deterministic decision, carries log-probability 0 (no policy gradient; with
+    ``model.stop_switch`` the switch learns from the supervision loss alone)."""
+    il_coef: float = 0.0
+    """train.algo=ppo: add this weight x DAgger's imitation loss (``il.inflection_weight``,
+    ``il.label_smoothing``) on the rollout's own states, labelled by the env's expert (rfsg.rl.il.ImitationPPO)."""
 
     def validate(self) -> None:
         for name in ("lr", "eps", "ppo_epochs", "num_mini_batch", "num_steps"):
@@ -58,6 +66,8 @@ class PPOConfig:
                 raise ConfigError(f"'ppo.{name}' must be positive, got {getattr(self, name)}")
         if not 0 <= self.gamma <= 1 or not 0 <= self.gae_lambda <= 1:
             raise ConfigError("'ppo.gamma' and 'ppo.gae_lambda' must lie in [0, 1]")
+        if self.il_coef < 0:
+            raise ConfigError(f"'ppo.il_coef' must be >= 0 (0 = plain PPO), got {self.il_coef}")
         if self.critic_warmup_updates < 0 or self.lr_warmup_updates < 0:
             raise ConfigError("'ppo.critic_warmup_updates' and 'ppo.lr_warmup_updates' must be >= 0")
 

@@ -24,7 +24,7 @@ import torch
 import torch.nn.functional as F
 
 from rfsg.rl.config import ILConfig
-from rfsg.rl.ppo import Learner
+from rfsg.rl.ppo import PPO, Learner
 
 
 def beta(cfg: ILConfig, frames: int) -> float:
@@ -43,14 +43,19 @@ def inflection_weights(expert: torch.Tensor, masks: torch.Tensor, weight: float)
     return torch.where(changed, torch.full_like(masks, weight), torch.ones_like(masks))
 
 
+def imitation_loss(logits: torch.Tensor, expert: torch.Tensor, masks: torch.Tensor, cfg: ILConfig) -> torch.Tensor:
+    """sum_t w_t CE_ls(pi(. | o_<=t), a*_t) / sum_t w_t over (T, N) steps: the imitation term."""
+    w = inflection_weights(expert, masks, cfg.inflection_weight)
+    ce = F.cross_entropy(logits.float().flatten(0, 1), expert.view(-1), label_smoothing=cfg.label_smoothing,
+                         reduction="none").view_as(w)
+    return (w * ce).sum() / w.sum()
+
+
 def il_loss(out: dict, batch: dict, cfg: ILConfig) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
     """The DAgger loss of the module docstring, and its parts (``accuracy``: greedy action = expert's)."""
     logits = out["logits"].float()
     expert = batch["labels"]["expert_action"]
-    w = inflection_weights(expert, batch["masks"], cfg.inflection_weight)
-    ce = F.cross_entropy(logits.flatten(0, 1), expert.view(-1), label_smoothing=cfg.label_smoothing,
-                         reduction="none").view_as(w)
-    action_loss = (w * ce).sum() / w.sum()
+    action_loss = imitation_loss(logits, expert, batch["masks"], cfg)
     value_loss = 0.5 * (out["value"].float() - batch["returns"]).pow(2).mean()
     total = action_loss + cfg.value_loss_coef * value_loss
     parts = {"action_loss": action_loss, "value_loss": value_loss}
@@ -73,3 +78,22 @@ class DAgger(Learner):
 
     def loss(self, out, batch):
         return il_loss(out, batch, self.il_cfg)
+
+
+class ImitationPPO(PPO):
+    """PPO with ``ppo.il_coef`` x the imitation term on the rollout's own states, labelled by the expert
+    (DAgger with beta = 0 as a regulariser): the policy gradient's noise would otherwise drift a policy
+    fine-tuned from imitation away from it within tens of updates (docs/results.md, "PPO fine-tuning
+    from film_grounded_64_v2"). Nothing is added during the critic warm-up."""
+
+    def __init__(self, policy, ppo_cfg, il_cfg: ILConfig, **kwargs):
+        super().__init__(policy, ppo_cfg, **kwargs)
+        self.il_cfg = il_cfg
+
+    def loss(self, out, batch):
+        total, parts = super().loss(out, batch)
+        imitation = imitation_loss(out["logits"], batch["labels"]["expert_action"], batch["masks"], self.il_cfg)
+        parts["imitation"] = imitation
+        if self.frozen:
+            return total, parts
+        return total + self.cfg.il_coef * imitation, parts

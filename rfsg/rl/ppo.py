@@ -30,6 +30,7 @@ import torch.distributed as dist
 from torch import nn
 from torch.distributions import Categorical
 
+from rfsg.models.policy import move_log_probs
 from rfsg.rl.config import PPOConfig
 from rfsg.rl.rollout import RolloutStorage
 
@@ -195,9 +196,13 @@ class PPO(Learner):
         self.frozen = [p for p in self.params if id(p) not in critic] if update < cfg.critic_warmup_updates else []
 
     def loss(self, out, batch):
-        dist = Categorical(logits=out["logits"].float())
         a = batch["actions"].view(*batch["actions"].shape[:2])
-        evaluated = (out["value"], dist.log_prob(a).unsqueeze(-1), dist.entropy().unsqueeze(-1), out["aux_losses"])
+        if self.cfg.sample_moves:
+            log_prob, entropy = move_log_probs(out["logits"], a)
+        else:
+            dist = Categorical(logits=out["logits"].float())
+            log_prob, entropy = dist.log_prob(a), dist.entropy()
+        evaluated = (out["value"], log_prob.unsqueeze(-1), entropy.unsqueeze(-1), out["aux_losses"])
         total, parts = ppo_loss(evaluated, batch, self.clip, self.cfg)
         if self.frozen:  # critic warm-up: the actor's terms would move nothing but the frozen weights
             total = self.cfg.value_loss_coef * parts["value_loss"]

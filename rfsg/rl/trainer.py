@@ -26,12 +26,13 @@ from torch import nn
 from rfsg.config import Config, ConfigError, config_to_dict, resolve_device, save_config
 from rfsg.envs.task import STOP
 from rfsg.models.fast import FastPolicy
+from rfsg.models.policy import greedy_stop_sampled_moves, move_log_probs
 from rfsg.rl import checkpoint as ckpt_io
 from rfsg.rl.distributed import (DistInfo, StragglerCounter, all_gather_objects, barrier, init_distributed,
                                  shutdown, worker_device, wrap_ddp)
 from rfsg.rl.logger import EpisodeWindow, RunLogger
 from rfsg.rl.aggregate import EpisodeBuffer
-from rfsg.rl.il import DAgger, beta
+from rfsg.rl.il import DAgger, ImitationPPO, beta
 from rfsg.rl.ppo import PPO, EvaluateSequence
 from rfsg.rl.rollout import RolloutStorage, obs_to_torch
 
@@ -143,7 +144,7 @@ class Trainer:
         from rfsg.models import build_policy
 
         # The privileged signals (rfsg.envs.supervision) go to the learner only, never to the policy's input.
-        self.supervised = tc.algo == "il" or cfg.model.supervision
+        self.supervised = tc.algo == "il" or cfg.model.supervision or cfg.ppo.il_coef > 0
         env_cfg = dataclasses.replace(cfg.env, supervision=True) if self.supervised else cfg.env
         self.envs = make_vector_env(env_cfg, tc.num_envs, env_seeds(cfg, self.info, 0)[0], detector_cfg=cfg.detector)
         self.policy = build_policy(cfg).to(self.device)
@@ -157,6 +158,7 @@ class Trainer:
             evaluate = wrap_ddp(evaluate, self.device)
         learner = dict(evaluate=evaluate, bf16=tc.bf16, supervision_coef=tc.supervision_coef)
         self.ppo = (DAgger(self.policy, cfg.ppo, cfg.il, **learner) if tc.algo == "il"
+                    else ImitationPPO(self.policy, cfg.ppo, cfg.il, **learner) if cfg.ppo.il_coef > 0
                     else PPO(self.policy, cfg.ppo, **learner))
         self.buffer = (EpisodeBuffer(cfg.il.buffer_episodes, tc.num_envs)
                        if tc.algo == "il" and cfg.il.buffer_episodes else None)
@@ -250,7 +252,13 @@ class Trainer:
             obs, _, prev_actions, masks = st.current()
             t0 = time.perf_counter()
             with self._autocast():
-                value, action, log_prob, self.act_state = self.actor.act(obs, self.act_state, prev_actions, masks)
+                if self.cfg.ppo.sample_moves:
+                    logits, value, self.act_state = self.actor.forward_step(obs, self.act_state, prev_actions, masks)
+                    action = greedy_stop_sampled_moves(logits)
+                    log_prob = move_log_probs(logits, action)[0].unsqueeze(-1)
+                    action = action.unsqueeze(-1)
+                else:
+                    value, action, log_prob, self.act_state = self.actor.act(obs, self.act_state, prev_actions, masks)
             new_state = {k: self.act_state[k] for k in self.state_keys}
             action = self._executed(action)
             self.act_time += time.perf_counter() - t0

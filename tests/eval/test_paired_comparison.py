@@ -72,3 +72,19 @@ def test_the_table_fills_the_docs_block(tmp_path):
     text = doc.read_text()
     assert "old" not in text and text.endswith("y\n")
     assert "| near | 1 | SR | 0.500 | 1.000 | +0.500" in text and "| same | 1 | SR | 0.500 | 0.500 | +0.000" in text
+
+
+def test_a_sweep_folder_stands_for_its_runs_named_as_stop_threshold_names_them(tmp_path):
+    sweep = tmp_path / "sweep"
+    csvs = []
+    for s in (101, 1):
+        for d in ("easy", "medium"):
+            (sweep / f"t0.5_moves_s{s}_{d}").mkdir(parents=True)
+            csvs.append(_run(sweep / f"t0.5_moves_s{s}_{d}" / "episodes.csv", [(s == 1, 0.4), (True, 0.2)]))
+    assert paired.sweep_csvs(str(sweep), 0.5, [101, 1], ["easy", "medium"]) == csvs
+    out = tmp_path / "block.md"
+    out.write_text("<!-- paired_comparison:x -->\n<!-- /paired_comparison -->\n")
+    paired.main(["--a", f"A={','.join(csvs)}", "--b", f"B={sweep}", "--seeds", "101,1", "--docs", str(out), "--snippet", "x"])
+    assert "| B | 4 | SR | 0.750 | 0.750 | +0.000 [+0.000, +0.000] | no |" in out.read_text()
+    with pytest.raises(SystemExit, match="t0.5_moves_s2_easy/episodes.csv: no such per-episode CSV"):
+        paired.main(["--a", f"A={sweep}", "--b", f"B={sweep}", "--seeds", "101,2"])

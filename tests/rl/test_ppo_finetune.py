@@ -1,0 +1,109 @@
+"""PPO fine-tuning of an imitation snapshot: ppo.sample_moves (rollouts act as eval.sample_moves does, and
+PPO trains the moves only) and ppo.il_coef (the imitation term on the rollout's own states)."""
+
+import math
+
+import pytest
+import torch
+
+import torch.nn.functional as F
+
+from rfsg.config import ConfigError, load_config
+from rfsg.models import build_policy
+from rfsg.models.policy import move_log_probs
+from rfsg.rl.config import PPOConfig
+from rfsg.rl.ppo import PPO
+from tests.rl.helpers import TINY_RUN
+from tests.rl.test_ppo import _filled_storage
+
+
+def test_move_log_probs_by_hand():
+    logits = torch.tensor([[3.0, 1.0, 2.0, 0.0], [0.0, 1.0, 2.0, 0.0]])
+    logp, ent = move_log_probs(logits, torch.tensor([0, 2]))
+    z = math.log(math.e + math.e ** 2 + 1.0)  # the moves' softmax ignores the STOP logit
+    assert logp.tolist() == pytest.approx([0.0, 2.0 - z])
+    p = [math.exp(v - z) for v in (1.0, 2.0, 0.0)]
+    assert ent.tolist() == pytest.approx([0.0, -sum(q * math.log(q) for q in p)])
+
+
+def _switch_policy():
+    cfg = load_config(None, ["model.fusion=film", "model.scene_graph=false", "model.distill=false",
+                             "model.supervision=true", "model.stop_switch=true", "env.resolution=64",
+                             "env.num_actions=4", "device=cpu"])
+    torch.manual_seed(0)
+    return build_policy(cfg).eval()
+
+
+@pytest.mark.parametrize("sample_moves", [True, False])
+def test_the_switch_gets_no_policy_gradient_from_move_only_ppo(sample_moves):
+    policy = _switch_policy()
+    storage = _filled_storage(policy, 6, 2, 64)
+    storage.actions[0] = 0  # some STOPs, whose deterministic decision must carry no gradient either
+    ppo = PPO(policy, PPOConfig(sample_moves=sample_moves, num_mini_batch=1, entropy_coef=0.1))
+    batch = next(storage.minibatches(1))
+    policy.train()
+    out = ppo.evaluate(batch["obs"], batch["states"], batch["prev_actions"], batch["masks"])
+    loss, parts = ppo.loss(out, batch)
+    (parts["action_loss"] - 0.1 * parts["entropy"]).backward()
+    switch = sum(float(p.grad.abs().sum()) for p in policy.supervision.parameters() if p.grad is not None)
+    actor = float(policy.actor.weight.grad[1:].abs().sum())
+    assert actor > 0
+    if sample_moves:  # log(1 - s) is common to every move and cancels in their softmax, up to rounding
+        assert switch < 1e-4 * actor, (switch, actor)
+        assert float(policy.actor.weight.grad[0].abs().sum()) == 0.0  # the actor's STOP logit is unused
+    else:  # negative control: the full distribution's STOP is the switch, so it gets a policy gradient
+        assert switch > 1e-2 * actor, (switch, actor)
+
+
+def test_rollouts_act_as_evaluation_and_store_the_moves_log_probs(tmp_path):
+    from rfsg.rl.trainer import Trainer
+
+    cfg = load_config(None, [*TINY_RUN, f"train.run_dir={tmp_path}", "env.num_actions=4", "train.algo=ppo",
+                             "model.fusion=film", "model.scene_graph=false", "model.supervision=true",
+                             "model.stop_switch=true", "model.stop_threshold=0.95", "ppo.sample_moves=true",
+                             "ppo.num_steps=16", "train.total_frames=64"])
+    trainer = Trainer(cfg)
+    try:
+        trainer.collect_rollout()
+        st = trainer.storage
+        with torch.no_grad():
+            out = trainer.policy.evaluate_sequence(*(st.minibatches(1).__next__()[k]
+                                                     for k in ("obs", "states", "prev_actions", "masks")))
+    finally:
+        trainer.close()
+    actions = st.actions.squeeze(-1)
+    logp, _ = move_log_probs(out["logits"], actions)
+    torch.testing.assert_close(st.log_probs.squeeze(-1), logp, atol=1e-4, rtol=1e-4)
+    greedy_stop = out["logits"].argmax(-1) == 0
+    assert torch.equal(actions == 0, greedy_stop)  # STOP exactly where it is the greedy decision
+    assert (actions > 0).any() and len(set(actions[~greedy_stop].tolist())) > 1  # the moves are drawn
+
+
+def test_imitation_ppo_adds_the_weighted_imitation_term_after_the_warm_up():
+    from rfsg.rl.config import ILConfig
+    from rfsg.rl.il import ImitationPPO
+
+    policy = _switch_policy()
+    storage = _filled_storage(policy, 6, 2, 64)
+    batch = next(storage.minibatches(1))
+    expert = torch.randint(0, 4, (6, 2, 1), generator=torch.Generator().manual_seed(3))
+    batch["labels"] = {"expert_action": expert}
+    cfg = PPOConfig(il_coef=0.5, critic_warmup_updates=1)
+    il = ILConfig(inflection_weight=1.0)
+    with torch.no_grad():
+        out = policy.evaluate_sequence(batch["obs"], batch["states"], batch["prev_actions"], batch["masks"])
+        plain, _ = PPO(policy, cfg).loss(out, batch)
+        learner = ImitationPPO(policy, cfg, il)
+        learner.set_progress(0.0, update=1)
+        total, parts = learner.loss(out, batch)
+        ce = F.cross_entropy(out["logits"].flatten(0, 1), expert.view(-1))  # weights 1: the plain mean
+        assert parts["imitation"].item() == pytest.approx(ce.item(), rel=1e-5)
+        assert total.item() == pytest.approx(plain.item() + 0.5 * ce.item(), rel=1e-5)
+        learner.set_progress(0.0, update=0)  # the critic warm-up: the value loss alone
+        warm, parts = learner.loss(out, batch)
+        assert warm.item() == pytest.approx(cfg.value_loss_coef * parts["value_loss"].item(), rel=1e-6)
+
+
+def test_negative_il_coef_is_an_error_naming_it():
+    with pytest.raises(ConfigError, match="'ppo.il_coef' must be >= 0"):
+        load_config(None, ["ppo.il_coef=-1"])
