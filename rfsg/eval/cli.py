@@ -73,6 +73,9 @@ def register(sub) -> None:
     g.add_argument("--episodes", type=int, default=None, help="first N episodes of each difficulty (default all)")
     g.add_argument("--episodes-file", default=None, metavar="PATH", help="an rfsg episode file instead of the split")
     g.add_argument("--probe-episodes", type=int, default=50, help="goal-pose probes on the first N episodes")
+    g.add_argument("--sample-moves", action="store_true",
+                   help="greedy STOP and sampled moves in the traces, drawn as rfsg eval --sample-moves draws them "
+                        "with the same --seed (the probes stay greedy)")
     g.add_argument("--seed", type=int, default=None)
     g.add_argument("--device", default=None)
     g.add_argument("--json", help="write the figures (and per-episode traces) to this JSON file")
@@ -110,12 +113,15 @@ def _diagnose(args) -> int:
     episodes = select_episodes(cfg)
     agent = PolicyAgent(policy, cfg.device) if policy is not None else ExpertAgent()
     figures, traces = diagnose(agent, run_config(cfg).env, episodes, probe_episodes=args.probe_episodes,
-                               seed=cfg.seed, detector_cfg=cfg.detector)
+                               seed=cfg.seed, detector_cfg=cfg.detector, sample_moves=cfg.eval.sample_moves)
     name = args.checkpoint or "expert"
-    print(format_report(figures, f"rfsg diagnose: {name} | {cfg.eval.split} {cfg.eval.difficulty} | {len(episodes)} episodes"))
+    moves = f" | greedy STOP, sampled moves (seed {cfg.seed})" if cfg.eval.sample_moves else ""
+    print(format_report(figures, f"rfsg diagnose: {name} | {cfg.eval.split} {cfg.eval.difficulty} | "
+                                 f"{len(episodes)} episodes{moves}"))
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         payload = {"checkpoint": args.checkpoint, "split": cfg.eval.split, "difficulty": cfg.eval.difficulty,
+                   "sample_moves": cfg.eval.sample_moves, "seed": cfg.seed,
                    "success_distance": cfg.env.success_distance, "overrides": args.overrides,
                    "figures": figures, "episodes": [t.__dict__ for t in traces]}
         Path(args.json).write_text(json.dumps(payload, indent=1, default=float))

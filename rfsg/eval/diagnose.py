@@ -115,15 +115,17 @@ class EpisodeTrace:
     final_in_view: bool = False
 
 
-def trace_episode(agent, env, episode) -> EpisodeTrace:
-    """Play ``agent`` greedily on ``episode`` and record every step (see the module doc)."""
+def trace_episode(agent, env, episode, moves_generator=None) -> EpisodeTrace:
+    """Play ``agent`` greedily on ``episode`` and record every step (see the module doc); with a torch
+    ``moves_generator``, greedy STOP and sampled moves as ``rfsg eval --sample-moves`` draws them
+    (:func:`rfsg.models.policy.greedy_stop_sampled_moves`), so that the same seed plays the same episodes."""
     sim = env.unwrapped
     obs, info = env.reset(options={"episode": episode})
     agent.reset()
     t = EpisodeTrace(episode.episode_id)
     while True:
         p = agent.probs(obs, sim)
-        action = int(np.argmax(p))
+        action = int(np.argmax(p)) if moves_generator is None else _sampled_move(p, moves_generator)
         t.p_stop.append(float(p[STOP]))
         t.actions.append(action)
         t.expert.append(int(info["expert_action"]))
@@ -141,6 +143,14 @@ def trace_episode(agent, env, episode) -> EpisodeTrace:
             t.success, t.spl, t.stopped = bool(info["success"]), float(info["spl"]), bool(terminated)
             t.final_distance = sim.geodesic_distance()
             return t
+
+
+def _sampled_move(p: np.ndarray, generator) -> int:
+    import torch
+
+    from rfsg.models.policy import greedy_stop_sampled_moves
+
+    return int(greedy_stop_sampled_moves(torch.log(torch.as_tensor(p, dtype=torch.float32))[None], generator)[0])
 
 
 def _place(env, pose) -> dict:
@@ -363,17 +373,22 @@ def verdict(f: dict) -> str:
 
 
 def diagnose(agent, env_cfg, episodes, *, probe_episodes: int = 50, seed: int = 0, detector_cfg=None,
-             progress=None) -> tuple[dict, list[EpisodeTrace]]:
-    """Trace ``agent`` on ``episodes`` and probe the first ``probe_episodes``; -> (figures, traces)."""
+             progress=None, sample_moves: bool = False) -> tuple[dict, list[EpisodeTrace]]:
+    """Trace ``agent`` on ``episodes`` and probe the first ``probe_episodes``; -> (figures, traces).
+    ``sample_moves``: the traces take greedy STOP and moves drawn from a generator seeded with ``seed``
+    (the probes stay greedy)."""
+    import torch
+
     from rfsg.envs.vector import _make_env
 
     env = _make_env(dataclasses.replace(env_cfg, supervision=True), list(episodes), seed, detector_cfg)
     base = env.unwrapped
+    generator = torch.Generator().manual_seed(seed) if sample_moves else None
     try:
         env.reset(seed=seed)
         traces, probes = [], []
         for i, ep in enumerate(episodes):
-            traces.append(trace_episode(agent, env, ep))
+            traces.append(trace_episode(agent, env, ep, generator))
             if i < probe_episodes:
                 probes.append(probe_episode(agent, env, ep))
             if progress:
