@@ -1,6 +1,6 @@
 # film_v2_moves.yaml with the imitation term on the rollout's own states (ppo.il_coef, rfsg.rl.il.ImitationPPO):
-# without it the fine-tune drifted within tens of updates (move entropy 0.90 -> 0.55, training SR 0.42 -> 0.22
-# by update 70; docs/results.md, "PPO fine-tuning from film_grounded_64_v2").
+# without it the moves sharpened within tens of updates (move entropy 0.92 -> 0.60 by update 75; docs/results.md,
+# "PPO fine-tuning on the agent's own states"). Trained to 1,600 updates (819,200 frames) by benchmarks/ppo_finetune.sh.
 base: film_v2_moves.yaml
 ppo:
   il_coef: 0.5

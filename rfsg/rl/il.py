@@ -82,9 +82,9 @@ class DAgger(Learner):
 
 class ImitationPPO(PPO):
     """PPO with ``ppo.il_coef`` x the imitation term on the rollout's own states, labelled by the expert
-    (DAgger with beta = 0 as a regulariser): the policy gradient's noise would otherwise drift a policy
-    fine-tuned from imitation away from it within tens of updates (docs/results.md, "PPO fine-tuning
-    from film_grounded_64_v2"). Nothing is added during the critic warm-up."""
+    (DAgger with beta = 0 as a regulariser), so that a policy fine-tuned from imitation stays near it:
+    without the term, the moves' entropy fell from 0.92 to 0.60 within 75 updates (docs/results.md, "PPO
+    fine-tuning on the agent's own states"). Nothing is added during the critic warm-up."""
 
     def __init__(self, policy, ppo_cfg, il_cfg: ILConfig, **kwargs):
         super().__init__(policy, ppo_cfg, **kwargs)

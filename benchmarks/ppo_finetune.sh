@@ -1,0 +1,76 @@
+#!/bin/bash
+# PPO fine-tuning of the imitation agents on their own states (issue 22: they get lost, and imitation of the
+# searching expert did not teach the search; issue 23: the RFSG agent). configs/ppo/film_v2_moves_il.yaml
+# starts from film_grounded_64_v2.pt, configs/ppo/rfsg_v1_moves_il.yaml from rfsg_grounded_64_v1.pt: rollouts
+# act as the agents are evaluated (greedy STOP, sampled moves), PPO trains the moves only, plus the imitation
+# term on the rollout's own states. The listed checkpoints of each run are measured on the 100 val easy +
+# medium episodes with greedy STOP and sampled moves, seeds 101, 1 and 2 (rfsg eval; per-episode files in
+# docs/data/stop_threshold/NAME/), paired against the start (benchmarks/paired_comparison.py), and the training
+# curves are written from the runs' metrics.jsonl (copied to docs/data/ppo/). Resumable: a finished step is
+# skipped, a killed run resumes. Training runs at about 250 frames/s (FiLM) on one core of a 2-vCPU machine.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=${PYTHON:-python}
+RFSG=${RFSG:-rfsg}
+export PYTHONUNBUFFERED=1
+S=docs/data/stop_threshold
+measure() {  # CHECKPOINT FOLDER: greedy STOP at 0.5, sampled moves, three seeds, val easy + medium
+  for s in 101 1 2; do for d in easy medium; do
+    w=$S/$2/t0.5_moves_s${s}_$d
+    [ -f $w/episodes.csv ] || OMP_NUM_THREADS=1 $RFSG eval --checkpoint $1 --split val --difficulty $d --num-envs 1 \
+      --sample-moves --seed $s --out $w model.stop_threshold=0.5
+  done; done
+}
+# config:run name:updates to train:checkpoints to measure (8 envs x 64 steps = 512 frames an update). The
+# moves-only arm without the imitation term (film_v2_moves.yaml) was stopped by hand at update 95 (its committed
+# metrics); it is trained to 100 here and only its training curve is tabled.
+for spec in film_v2_moves:-:100: film_v2_moves_il:ppo_film_v2:1600:200,400,800,1200,1600 rfsg_v1_moves_il:ppo_rfsg_v1:400:400; do
+  IFS=: read -r arm name updates measured <<< "$spec"
+  run=runs/ppo/$arm
+  if [ ! -f $run/ckpt/ckpt.$(printf %07d "$updates").pt ]; then
+    again=$([ -f $run/ckpt/latest.pt ] && echo --resume || true)
+    OMP_NUM_THREADS=1 $RFSG train --config configs/ppo/$arm.yaml train.total_frames=$((updates * 512)) $again
+  fi
+  for k in ${measured//,/ }; do measure $run/ckpt/ckpt.$(printf %07d "$k").pt ${name}_c$k; done
+  [ -f docs/data/ppo/$arm/metrics.jsonl ] && continue  # the committed curve is the measured run's
+  mkdir -p docs/data/ppo/$arm && cp $run/metrics.jsonl docs/data/ppo/$arm/
+done
+measure rfsg/data/checkpoints/rfsg_grounded_64_v1.pt rfsg_v1_moves
+# Ship the chosen FiLM checkpoint (the highest val SR, then SPL: 1,600 updates) and measure it once on test.
+N=film_ppo_64_v1; C=rfsg/data/checkpoints/$N.pt; E=docs/data/eval
+[ -f $C ] || $RFSG snapshot runs/ppo/film_v2_moves_il/ckpt/ckpt.0001600.pt --out $C --set model.stop_threshold=0.5 \
+  --command "rfsg train --config configs/ppo/film_v2_moves_il.yaml train.total_frames=819200"
+for s in val test test_unseen; do
+  [ -f $E/${N}_moves.$s.json ] || OMP_NUM_THREADS=1 $RFSG eval --checkpoint $C --split $s --num-envs 1 --sample-moves \
+    --out runs/ppo/ship/$s --json $E/${N}_moves.$s.json
+done
+[ -f ${C%.pt}.guard.json ] || OMP_NUM_THREADS=1 $PY benchmarks/checkpoint_guard.py $C --sets test_easy --candidates 50 \
+  --named 4 --floor 0.75 --write
+for agent in $N:$C film_grounded_64_v2:rfsg/data/checkpoints/film_grounded_64_v2.pt; do
+  for d in easy medium; do
+    out=docs/data/diagnose/${agent%%:*}_moves.val_$d.json.gz
+    [ -f $out ] && continue
+    OMP_NUM_THREADS=1 $RFSG diagnose --checkpoint ${agent#*:} --split val --difficulty $d --probe-episodes 20 \
+      --sample-moves --seed 101 --json runs/ppo/diag_${agent%%:*}_$d.json
+    gzip -9 -c runs/ppo/diag_${agent%%:*}_$d.json > $out
+  done
+done
+$PY benchmarks/results_table.py --row "val=$E/${N}_moves.val.json" --row "test=$E/${N}_moves.test.json" \
+  --row "test_unseen=$E/${N}_moves.test_unseen.json" --docs rfsg/data/checkpoints/$N.md --snippet moves
+rows=(); for s in val test test_unseen; do
+  rows+=(--row "film_grounded_64_v2 $s=$E/film_grounded_64_v2_moves.$s.json" --row "$N $s=$E/${N}_moves.$s.json")
+done
+$PY benchmarks/results_table.py --docs docs/results.md --snippet ppo "${rows[@]}"
+$PY benchmarks/card_figures.py --docs
+film=(); for k in 200 400 800 1200 1600; do film+=(--b "PPO, $((k * 512)) frames=$S/ppo_film_v2_c$k"); done
+$PY benchmarks/paired_comparison.py --seeds 101,1,2 --a "film_grounded_64_v2=$S/film_v2" "${film[@]}" \
+  --docs docs/results.md --snippet ppo_film_v2
+for page in docs/results.md rfsg/data/checkpoints/wip/rfsg_ppo_64_wip.md; do
+  $PY benchmarks/paired_comparison.py --seeds 101,1,2 --a "rfsg_grounded_64_v1=$S/rfsg_v1_moves" \
+    --b "PPO, 204800 frames=$S/ppo_rfsg_v1_c400" --docs $page --snippet ppo_rfsg_v1
+done
+$PY benchmarks/train_curve.py --run "FiLM from v2, moves only=docs/data/ppo/film_v2_moves" --block 25 \
+  --docs docs/results.md --snippet ppo_drift
+$PY benchmarks/train_curve.py --run "FiLM from v2, + imitation term=docs/data/ppo/film_v2_moves_il" \
+  --run "RFSG from v1, + imitation term=docs/data/ppo/rfsg_v1_moves_il" --block 200 --docs docs/results.md --snippet ppo
+PYTHON=$PY benchmarks/diagnose_docs.sh
