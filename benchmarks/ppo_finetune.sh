@@ -7,7 +7,7 @@
 # medium episodes with greedy STOP and sampled moves, seeds 101, 1 and 2 (rfsg eval; per-episode files in
 # docs/data/stop_threshold/NAME/), paired against the start (benchmarks/paired_comparison.py), and the training
 # curves are written from the runs' metrics.jsonl (copied to docs/data/ppo/). Resumable: a finished step is
-# skipped, a killed run resumes. Training runs at about 250 frames/s (FiLM) on one core of a 2-vCPU machine.
+# skipped, a killed run resumes. FiLM trained at about 250 frames/s on one core of session 14's 2-vCPU machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python}
