@@ -24,7 +24,7 @@ measure() {  # CHECKPOINT FOLDER: greedy STOP at 0.5, sampled moves, three seeds
 # config:run name:updates to train:checkpoints to measure (8 envs x 64 steps = 512 frames an update). The
 # moves-only arm without the imitation term (film_v2_moves.yaml) was stopped by hand at update 95 (its committed
 # metrics); it is trained to 100 here and only its training curve is tabled.
-for spec in film_v2_moves:-:100: film_v2_moves_il:ppo_film_v2:1600:200,400,800,1200,1600 rfsg_v1_moves_il:ppo_rfsg_v1:400:400; do
+for spec in film_v2_moves:-:100: film_v2_moves_il:ppo_film_v2:2400:200,400,800,1200,1600,2000,2400 rfsg_v1_moves_il:ppo_rfsg_v1:400:400; do
   IFS=: read -r arm name updates measured <<< "$spec"
   run=runs/ppo/$arm
   if [ ! -f $run/ckpt/ckpt.$(printf %07d "$updates").pt ]; then
@@ -36,10 +36,10 @@ for spec in film_v2_moves:-:100: film_v2_moves_il:ppo_film_v2:1600:200,400,800,1
   mkdir -p docs/data/ppo/$arm && cp $run/metrics.jsonl docs/data/ppo/$arm/
 done
 measure rfsg/data/checkpoints/rfsg_grounded_64_v1.pt rfsg_v1_moves
-# Ship the chosen FiLM checkpoint (the highest val SR, then SPL: 1,600 updates) and measure it once on test.
+# Ship the chosen FiLM checkpoint (the highest val SR, then SPL: 2,000 updates) and measure it once on test.
 N=film_ppo_64_v1; C=rfsg/data/checkpoints/$N.pt; E=docs/data/eval
-[ -f $C ] || $RFSG snapshot runs/ppo/film_v2_moves_il/ckpt/ckpt.0001600.pt --out $C --set model.stop_threshold=0.5 \
-  --command "rfsg train --config configs/ppo/film_v2_moves_il.yaml train.total_frames=819200"
+[ -f $C ] || $RFSG snapshot runs/ppo/film_v2_moves_il/ckpt/ckpt.0002000.pt --out $C --set model.stop_threshold=0.5 \
+  --command "rfsg train --config configs/ppo/film_v2_moves_il.yaml train.total_frames=1024000"
 for s in val test test_unseen; do
   [ -f $E/${N}_moves.$s.json ] || OMP_NUM_THREADS=1 $RFSG eval --checkpoint $C --split $s --num-envs 1 --sample-moves \
     --out runs/ppo/ship/$s --json $E/${N}_moves.$s.json
@@ -62,7 +62,7 @@ rows=(); for s in val test test_unseen; do
 done
 $PY benchmarks/results_table.py --docs docs/results.md --snippet ppo "${rows[@]}"
 $PY benchmarks/card_figures.py --docs
-film=(); for k in 200 400 800 1200 1600; do film+=(--b "PPO, $((k * 512)) frames=$S/ppo_film_v2_c$k"); done
+film=(); for k in 200 400 800 1200 1600 2000 2400; do film+=(--b "PPO, $((k * 512)) frames=$S/ppo_film_v2_c$k"); done
 $PY benchmarks/paired_comparison.py --seeds 101,1,2 --a "film_grounded_64_v2=$S/film_v2" "${film[@]}" \
   --docs docs/results.md --snippet ppo_film_v2
 for page in docs/results.md rfsg/data/checkpoints/wip/rfsg_ppo_64_wip.md; do
