@@ -94,8 +94,7 @@ def _learner(spec: dict) -> dict:
     from rfsg.models import build_policy
     from rfsg.models.fast import FastPolicy
     from rfsg.rl.aggregate import EpisodeBuffer
-    from rfsg.rl.il import DAgger
-    from rfsg.rl.ppo import PPO
+    from rfsg.rl.il import make_learner
     from rfsg.rl.rollout import RolloutStorage
 
     cfg = _config(spec, "unused")
@@ -112,8 +111,8 @@ def _learner(spec: dict) -> dict:
     il = spec["algo"] != "ppo"
     every = max(1, T // 2) if cfg.il.buffer_episodes else T + 1  # episode length in the learner-only rollout
 
-    def labels():  # what the trainer's _labels stores for an il run (random values: runtime only)
-        if not il:
+    def labels():  # what the trainer's _labels stores for a supervised run (random values: runtime only)
+        if not (il or cfg.ppo.il_coef > 0):
             return None
         return {"expert_action": torch.randint(0, cfg.env.num_actions, (N, 1), device=device),
                 "goal_relative": torch.randn(N, len(GOAL_RELATIVE), device=device)}
@@ -137,7 +136,7 @@ def _learner(spec: dict) -> dict:
     if cfg.il.buffer_episodes:
         buffer.add_rollout(storage)
     learner = dict(bf16=spec["bf16"], supervision_coef=cfg.train.supervision_coef)
-    ppo = DAgger(policy, cfg.ppo, cfg.il, **learner) if il else PPO(policy, cfg.ppo, **learner)
+    ppo = make_learner(policy, cfg, **learner)
     times = []
     for _ in range(1 + spec["updates"]):
         extra = buffer.minibatches(cfg.il.buffer_passes, T, max(1, N // cfg.ppo.num_mini_batch), device)

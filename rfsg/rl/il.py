@@ -97,3 +97,13 @@ class ImitationPPO(PPO):
         if self.frozen:
             return total, parts
         return total + self.cfg.il_coef * imitation, parts
+
+
+def make_learner(policy, cfg, **kwargs):
+    """The learner ``train.algo`` and ``ppo.il_coef`` name: DAgger, ImitationPPO or PPO (the trainer and
+    ``rfsg bench train`` build the same one)."""
+    if cfg.train.algo == "il":
+        return DAgger(policy, cfg.ppo, cfg.il, **kwargs)
+    if cfg.ppo.il_coef > 0:
+        return ImitationPPO(policy, cfg.ppo, cfg.il, **kwargs)
+    return PPO(policy, cfg.ppo, **kwargs)

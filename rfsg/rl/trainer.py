@@ -32,8 +32,8 @@ from rfsg.rl.distributed import (DistInfo, StragglerCounter, all_gather_objects,
                                  shutdown, worker_device, wrap_ddp)
 from rfsg.rl.logger import EpisodeWindow, RunLogger
 from rfsg.rl.aggregate import EpisodeBuffer
-from rfsg.rl.il import DAgger, ImitationPPO, beta
-from rfsg.rl.ppo import PPO, EvaluateSequence
+from rfsg.rl.il import beta, make_learner
+from rfsg.rl.ppo import EvaluateSequence
 from rfsg.rl.rollout import RolloutStorage, obs_to_torch
 
 EPISODE_METRICS = ("success", "spl", "soft_spl", "distance_to_goal", "steps", "collisions")
@@ -157,9 +157,7 @@ class Trainer:
         if self.info.distributed:
             evaluate = wrap_ddp(evaluate, self.device)
         learner = dict(evaluate=evaluate, bf16=tc.bf16, supervision_coef=tc.supervision_coef)
-        self.ppo = (DAgger(self.policy, cfg.ppo, cfg.il, **learner) if tc.algo == "il"
-                    else ImitationPPO(self.policy, cfg.ppo, cfg.il, **learner) if cfg.ppo.il_coef > 0
-                    else PPO(self.policy, cfg.ppo, **learner))
+        self.ppo = make_learner(self.policy, cfg, **learner)
         self.buffer = (EpisodeBuffer(cfg.il.buffer_episodes, tc.num_envs)
                        if tc.algo == "il" and cfg.il.buffer_episodes else None)
         if saved is not None:

@@ -107,3 +107,12 @@ def test_imitation_ppo_adds_the_weighted_imitation_term_after_the_warm_up():
 def test_negative_il_coef_is_an_error_naming_it():
     with pytest.raises(ConfigError, match="'ppo.il_coef' must be >= 0"):
         load_config(None, ["ppo.il_coef=-1"])
+
+
+def test_make_learner_builds_what_the_config_names():
+    from rfsg.rl.il import DAgger, ImitationPPO, make_learner
+
+    policy = _switch_policy()
+    kinds = {overrides: type(make_learner(policy, load_config(None, list(overrides))))
+             for overrides in [("train.algo=il",), ("ppo.il_coef=0.5",), ()]}
+    assert kinds == {("train.algo=il",): DAgger, ("ppo.il_coef=0.5",): ImitationPPO, (): PPO}
