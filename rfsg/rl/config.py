@@ -97,6 +97,9 @@ class ILConfig:
     buffer_passes: int = 0
     """Extra minibatches per update drawn from the buffer, each ``ppo.num_steps`` x (num_envs /
     ppo.num_mini_batch) steps of whole episodes from a zero state: more gradient passes per rendered frame."""
+    teacher: str = ""
+    """A checkpoint whose frozen policy labels the imitation term instead of the env's expert (rfsg.rl.teacher,
+    kickstarting): the term becomes KL(pi_teacher || pi_student) on the rollout's own states. "" = the expert."""
 
     def validate(self) -> None:
         for name in ("beta_start", "beta_end"):

@@ -23,8 +23,10 @@ from __future__ import annotations
 import torch
 import torch.nn.functional as F
 
+from rfsg.errors import ConfigError
 from rfsg.rl.config import ILConfig
 from rfsg.rl.ppo import PPO, Learner
+from rfsg.rl.teacher import distillation_loss
 
 
 def beta(cfg: ILConfig, frames: int) -> float:
@@ -51,11 +53,19 @@ def imitation_loss(logits: torch.Tensor, expert: torch.Tensor, masks: torch.Tens
     return (w * ce).sum() / w.sum()
 
 
+def imitation_term(out: dict, batch: dict, cfg: ILConfig) -> torch.Tensor:
+    """The imitation term: the expert's weighted cross-entropy, or with ``il.teacher`` the teacher's KL
+    (rfsg.rl.teacher), whose labels the trainer stores as ``teacher_log_probs``."""
+    if cfg.teacher:
+        return distillation_loss(out["logits"], batch["labels"]["teacher_log_probs"])
+    return imitation_loss(out["logits"], batch["labels"]["expert_action"], batch["masks"], cfg)
+
+
 def il_loss(out: dict, batch: dict, cfg: ILConfig) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
     """The DAgger loss of the module docstring, and its parts (``accuracy``: greedy action = expert's)."""
     logits = out["logits"].float()
     expert = batch["labels"]["expert_action"]
-    action_loss = imitation_loss(logits, expert, batch["masks"], cfg)
+    action_loss = imitation_term(out, batch, cfg)
     value_loss = 0.5 * (out["value"].float() - batch["returns"]).pow(2).mean()
     total = action_loss + cfg.value_loss_coef * value_loss
     parts = {"action_loss": action_loss, "value_loss": value_loss}
@@ -82,9 +92,10 @@ class DAgger(Learner):
 
 class ImitationPPO(PPO):
     """PPO with ``ppo.il_coef`` x the imitation term on the rollout's own states, labelled by the expert
-    (DAgger with beta = 0 as a regulariser), so that a policy fine-tuned from imitation stays near it:
-    without the term, the moves' entropy fell from 0.92 to 0.60 within 75 updates (docs/results.md, "PPO
-    fine-tuning on the agent's own states"). Nothing is added during the critic warm-up."""
+    or the teacher (DAgger with beta = 0 as a regulariser; with ``il.teacher``, kickstarting), so that a
+    policy fine-tuned from imitation stays near it: without the term, the moves' entropy fell from 0.92 to
+    0.60 within 75 updates (docs/results.md, "PPO fine-tuning on the agent's own states"). Nothing is
+    added during the critic warm-up."""
 
     def __init__(self, policy, ppo_cfg, il_cfg: ILConfig, **kwargs):
         super().__init__(policy, ppo_cfg, **kwargs)
@@ -92,7 +103,7 @@ class ImitationPPO(PPO):
 
     def loss(self, out, batch):
         total, parts = super().loss(out, batch)
-        imitation = imitation_loss(out["logits"], batch["labels"]["expert_action"], batch["masks"], self.il_cfg)
+        imitation = imitation_term(out, batch, self.il_cfg)
         parts["imitation"] = imitation
         if self.frozen:
             return total, parts
@@ -102,6 +113,12 @@ class ImitationPPO(PPO):
 def make_learner(policy, cfg, **kwargs):
     """The learner ``train.algo`` and ``ppo.il_coef`` name: DAgger, ImitationPPO or PPO (the trainer and
     ``rfsg bench train`` build the same one)."""
+    if cfg.train.algo == "il" and cfg.ppo.il_coef > 0:
+        raise ConfigError(f"ppo.il_coef ({cfg.ppo.il_coef}) weights the imitation term inside PPO; train.algo=il "
+                          f"is imitation alone: set ppo.il_coef=0, or train.algo=ppo")
+    if cfg.il.teacher and cfg.train.algo != "il" and cfg.ppo.il_coef == 0:
+        raise ConfigError(f"il.teacher ({cfg.il.teacher}) labels the imitation term, which this run does not "
+                          f"have: set ppo.il_coef > 0 (kickstarting) or train.algo=il")
     if cfg.train.algo == "il":
         return DAgger(policy, cfg.ppo, cfg.il, **kwargs)
     if cfg.ppo.il_coef > 0:

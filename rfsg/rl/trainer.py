@@ -35,6 +35,7 @@ from rfsg.rl.aggregate import EpisodeBuffer
 from rfsg.rl.il import beta, make_learner
 from rfsg.rl.ppo import EvaluateSequence
 from rfsg.rl.rollout import RolloutStorage, obs_to_torch
+from rfsg.rl.teacher import Teacher
 
 EPISODE_METRICS = ("success", "spl", "soft_spl", "distance_to_goal", "steps", "collisions")
 # Keys that may change between a run and its --resume without breaking it.
@@ -158,6 +159,7 @@ class Trainer:
             evaluate = wrap_ddp(evaluate, self.device)
         learner = dict(evaluate=evaluate, bf16=tc.bf16, supervision_coef=tc.supervision_coef)
         self.ppo = make_learner(self.policy, cfg, **learner)
+        self.teacher = Teacher(cfg.il.teacher, cfg, self.device) if cfg.il.teacher else None
         self.buffer = (EpisodeBuffer(cfg.il.buffer_episodes, tc.num_envs)
                        if tc.algo == "il" and cfg.il.buffer_episodes else None)
         if saved is not None:
@@ -190,6 +192,9 @@ class Trainer:
         obs, infos = self.envs.reset(seed=env_seeds(self.cfg, self.info, self.counters["env_epoch"]))
         obs = obs_to_torch(obs, self.device)
         labels = self._labels(infos)
+        if self.teacher is not None:
+            self.teacher.reset(self.cfg.train.num_envs)
+            labels["teacher_log_probs"] = torch.zeros(self.cfg.train.num_envs, self.policy.num_actions, device=self.device)
         self.act_state = self.actor.initial_state(self.cfg.train.num_envs, self.device)
         state = {k: self.act_state[k] for k in self.state_keys}
         if not hasattr(self, "storage"):
@@ -248,6 +253,8 @@ class Trainer:
             if self.straggler.should_stop(step, self.cfg.ppo.num_steps):
                 break
             obs, _, prev_actions, masks = st.current()
+            if self.teacher is not None:
+                st.labels["teacher_log_probs"][st.step] = self.teacher.log_probs(obs, prev_actions, masks)
             t0 = time.perf_counter()
             with self._autocast():
                 if self.cfg.ppo.sample_moves:
