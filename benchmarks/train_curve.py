@@ -6,8 +6,8 @@ and optionally written into a docs block, so that the docs quote the runs.
 
 Per block of ``--block`` updates it gives the frames at the block's end and the means of the logged values
 over the block: training-episode SR and steps (each log line holds the mean of the last ``train.window``
-episodes), the policy's entropy, and, where the run logs it, the imitation loss (``ppo.il_coef``) and
-PPO's approximate KL. A block is what lies between ``<!-- train_curve:NAME -->`` and ``<!-- /train_curve -->``.
+episodes), the policy's entropy, and, where the run logs it, the imitation loss (``ppo.il_coef``, or a DAgger run's
+action loss) and PPO's approximate KL. A block is what lies between ``<!-- train_curve:NAME -->`` and ``<!-- /train_curve -->``.
 """
 
 from __future__ import annotations
@@ -44,9 +44,12 @@ def blocks(run_dir: Path, size: int) -> list[dict]:
             values = [r[key] for r in chunk if key in r]
             return float(np.mean(values)) if values else None
 
+        # A DAgger run (it logs its accuracy) has no separate term: its action loss is the imitation loss.
+        imitation = mean("loss/imitation") if any("loss/imitation" in r for r in chunk) else (
+            mean("loss/action_loss") if any("loss/accuracy" in r for r in chunk) else None)
         out.append({"first": first + 1, "last": chunk[-1]["update"], "frames": chunk[-1]["frames"],
                     "success": mean("episode/success"), "steps": mean("episode/steps"),
-                    "entropy": mean("loss/entropy"), "imitation": mean("loss/imitation"),
+                    "entropy": mean("loss/entropy"), "imitation": imitation,
                     "approx_kl": mean("loss/approx_kl")})
     return out
 

@@ -30,6 +30,17 @@ def test_blocks_are_the_hand_computed_means(tmp_path):
     assert text.splitlines()[2] == "| arm | 1–10 | 5,120 | 0.30 | 75 | 0.90 | – | – |"
 
 
+def test_a_dagger_runs_action_loss_is_its_imitation_loss(tmp_path):
+    rows = [{"update": 5, "frames": 2560, "episode/success": 0.5, "episode/steps": 9.0, "loss/action_loss": a,
+             "loss/accuracy": 0.6} for a in (0.2, 0.4)]
+    assert curve.blocks(_run(tmp_path / "il", rows), 10)[0]["imitation"] == pytest.approx(0.3)
+    ppo = [{**r, "loss/imitation": 0.9} for r in rows]  # a PPO run's action loss is its surrogate, not imitation
+    ppo = [{k: v for k, v in r.items() if k != "loss/accuracy"} for r in ppo]
+    assert curve.blocks(_run(tmp_path / "ppo", ppo), 10)[0]["imitation"] == pytest.approx(0.9)
+    plain = [{k: v for k, v in r.items() if k != "loss/imitation"} for r in ppo]
+    assert curve.blocks(_run(tmp_path / "plain", plain), 10)[0]["imitation"] is None
+
+
 def test_a_folder_without_metrics_is_named(tmp_path):
     with pytest.raises(SystemExit, match="has no metrics.jsonl"):
         curve.blocks(tmp_path, 10)
