@@ -1,0 +1,28 @@
+#!/bin/bash
+# Issue 22 item 1: the view-match STOP label at 30 degrees against NRNS's 60, on the shipped FiLM agent. Its STOP
+# switch is recalibrated alone on the shared-view pairs with each label (configs/pretrain/film_ppo_switch_{30,60}.yaml),
+# and each is measured on the 100 val easy + medium episodes with greedy STOP at 0.5 and sampled moves, seed 101,
+# paired against the 30 degree run, the control for the procedure (docs/results.md, "The STOP label's angle").
+# Resumable: a finished step is skipped.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=${PYTHON:-python}
+RFSG=${RFSG:-rfsg}
+S=docs/data/stop_threshold
+run() {  # CHECKPOINT FOLDER
+  for d in easy medium; do
+    w=$S/$2/t0.5_moves_s101_$d
+    [ -f $w/episodes.csv ] || OMP_NUM_THREADS=1 $RFSG eval --checkpoint $1 --split val --difficulty $d --num-envs 1 \
+      --sample-moves --seed 101 --out $w model.stop_threshold=0.5
+  done
+}
+for a in 30 60; do
+  c=runs/pretrain_film_ppo_switch_$a/ckpt/ckpt.0001000.pt
+  [ -f $S/film_ppo_switch_$a/t0.5_moves_s101_medium/episodes.csv ] || [ -f $c ] || \
+    OMP_NUM_THREADS=1 $RFSG pretrain --config configs/pretrain/film_ppo_switch_$a.yaml
+  run $c film_ppo_switch_$a
+done
+run rfsg/data/checkpoints/film_ppo_64_v1.pt film_ppo_64_v1
+$PY benchmarks/paired_comparison.py --seeds 101 --a "label 30°, recalibrated=$S/film_ppo_switch_30" \
+  --b "label 60°, recalibrated=$S/film_ppo_switch_60" --b "the shipped switch=$S/film_ppo_64_v1" \
+  --docs docs/results.md --snippet stop_label_angle
