@@ -54,3 +54,7 @@ $PY benchmarks/paired_comparison.py --seeds 101 --a "RFSG PPO, 400 updates=$S/pp
   --b "the same, graph zeroed=$S/ppo_rfsg_v1_c400_graph_zero" --docs docs/results.md --snippet rfsg_from_film
 $PY benchmarks/train_curve.py --run "kickstarted by FiLM=docs/data/ppo/rfsg_kickstart_film" \
   --run "distilled from FiLM=docs/data/ppo/rfsg_distill_film" --block 80 --docs docs/results.md --snippet rfsg_from_film
+$PY benchmarks/teacher_gap.py --config configs/ppo/rfsg_kickstart_film.yaml --student "start: RFSG PPO, 400 updates=$START" \
+  --student "+ 200 updates kickstarted=runs/ppo/rfsg_kickstart_film/ckpt/ckpt.0000200.pt" \
+  --student "+ 560 updates kickstarted=runs/ppo/rfsg_kickstart_film/ckpt/ckpt.0000560.pt" \
+  --student "+ 160 updates distilled=runs/il/rfsg_distill_film/ckpt/ckpt.0000160.pt" --docs docs/results.md --snippet rfsg_from_film
