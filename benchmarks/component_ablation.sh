@@ -3,7 +3,7 @@
 # the four rows of Tab. III, 1,000 steps of shared-view pretraining from the FiLM snapshot, 81,920 grounded
 # DAgger frames, then rfsg diagnose on the 100 val easy + medium episodes; the table goes into
 # docs/results.md (diagnose_table:components). Resumable: a finished step is skipped, a killed one resumes.
-# About 3 hours on 2 vCPUs; run it alone (the learners use both threads).
+# About 45 minutes on session 15's 2-vCPU AMD EPYC (each DAgger arm about 9); run it alone (the learners use both threads).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python}
