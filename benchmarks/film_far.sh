@@ -8,20 +8,14 @@ cd "$(dirname "$0")/.."
 PY=${PYTHON:-python}
 RFSG=${RFSG:-rfsg}
 S=docs/data/stop_threshold
-run() {  # CHECKPOINT FOLDER
-  for d in easy medium hard; do
-    w=$S/$2/t0.5_moves_s101_$d
-    [ -f $w/episodes.csv ] || OMP_NUM_THREADS=1 $RFSG eval --checkpoint $1 --split val --difficulty $d --num-envs 1 \
-      --sample-moves --seed 101 --out $w model.stop_threshold=0.5
-  done
-}
+source benchmarks/val_moves.sh
 C=runs/ppo/film_ppo_far/ckpt/ckpt.0000400.pt
 if [ ! -f $S/film_ppo_far_c400/t0.5_moves_s101_hard/episodes.csv ] && [ ! -f $C ]; then
   again=$([ -f runs/ppo/film_ppo_far/ckpt/latest.pt ] && echo --resume || true)
   OMP_NUM_THREADS=1 $RFSG train --config configs/ppo/film_ppo_far.yaml train.total_frames=204800 $again
 fi
-run $C film_ppo_far_c400
-run rfsg/data/checkpoints/film_ppo_64_v1.pt film_ppo_64_v1
+val_moves $C film_ppo_far_c400 101 easy,medium,hard
+val_moves rfsg/data/checkpoints/film_ppo_64_v1.pt film_ppo_64_v1 101 easy,medium,hard
 $PY benchmarks/paired_comparison.py --seeds 101 --difficulties easy,medium,hard --a "film_ppo_64_v1=$S/film_ppo_64_v1" \
   --b "+ 400 updates on 1-10 m goals=$S/film_ppo_far_c400" --docs docs/results.md --snippet film_far
 $PY benchmarks/train_curve.py --run "FiLM from film_ppo_64_v1, 1-10 m goals=docs/data/ppo/film_ppo_far" --block 100 \

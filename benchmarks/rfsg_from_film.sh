@@ -15,14 +15,8 @@ PY=${PYTHON:-python}
 RFSG=${RFSG:-rfsg}
 export PYTHONUNBUFFERED=1
 S=docs/data/stop_threshold
-measure() {  # CHECKPOINT FOLDER [OVERRIDES...]: greedy STOP at 0.5, sampled moves, seed 101, val easy + medium
-  local ck=$1 name=$2; shift 2
-  for d in easy medium; do
-    w=$S/$name/t0.5_moves_s101_$d
-    [ -f $w/episodes.csv ] || OMP_NUM_THREADS=1 $RFSG eval --checkpoint $ck --split val --difficulty $d --num-envs 1 \
-      --sample-moves --seed 101 --out $w model.stop_threshold=0.5 "$@"
-  done
-}
+source benchmarks/val_moves.sh
+measure() { val_moves $1 $2 101 easy,medium "${@:3}"; }  # CHECKPOINT FOLDER [OVERRIDES...]
 train() {  # CONFIG RUN_DIR UPDATES
   [ -f $2/ckpt/ckpt.$(printf %07d "$3").pt ] && return
   again=$([ -f $2/ckpt/latest.pt ] && echo --resume || true)

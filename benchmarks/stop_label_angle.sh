@@ -9,20 +9,14 @@ cd "$(dirname "$0")/.."
 PY=${PYTHON:-python}
 RFSG=${RFSG:-rfsg}
 S=docs/data/stop_threshold
-run() {  # CHECKPOINT FOLDER
-  for d in easy medium; do
-    w=$S/$2/t0.5_moves_s101_$d
-    [ -f $w/episodes.csv ] || OMP_NUM_THREADS=1 $RFSG eval --checkpoint $1 --split val --difficulty $d --num-envs 1 \
-      --sample-moves --seed 101 --out $w model.stop_threshold=0.5
-  done
-}
+source benchmarks/val_moves.sh
 for a in 30 60; do
   c=runs/pretrain_film_ppo_switch_$a/ckpt/ckpt.0001000.pt
   [ -f $S/film_ppo_switch_$a/t0.5_moves_s101_medium/episodes.csv ] || [ -f $c ] || \
     OMP_NUM_THREADS=1 $RFSG pretrain --config configs/pretrain/film_ppo_switch_$a.yaml
-  run $c film_ppo_switch_$a
+  val_moves $c film_ppo_switch_$a 101 easy,medium
 done
-run rfsg/data/checkpoints/film_ppo_64_v1.pt film_ppo_64_v1
+val_moves rfsg/data/checkpoints/film_ppo_64_v1.pt film_ppo_64_v1 101 easy,medium
 $PY benchmarks/paired_comparison.py --seeds 101 --a "label 30°, recalibrated=$S/film_ppo_switch_30" \
   --b "label 60°, recalibrated=$S/film_ppo_switch_60" --b "the shipped switch=$S/film_ppo_64_v1" \
   --docs docs/results.md --snippet stop_label_angle
