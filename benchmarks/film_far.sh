@@ -8,12 +8,9 @@ cd "$(dirname "$0")/.."
 PY=${PYTHON:-python}
 RFSG=${RFSG:-rfsg}
 S=docs/data/stop_threshold
-source benchmarks/val_moves.sh
+source benchmarks/steps.sh
 C=runs/ppo/film_ppo_far/ckpt/ckpt.0000400.pt
-if [ ! -f $S/film_ppo_far_c400/t0.5_moves_s101_hard/episodes.csv ] && [ ! -f $C ]; then
-  again=$([ -f runs/ppo/film_ppo_far/ckpt/latest.pt ] && echo --resume || true)
-  OMP_NUM_THREADS=1 $RFSG train --config configs/ppo/film_ppo_far.yaml train.total_frames=204800 $again
-fi
+[ -f $S/film_ppo_far_c400/t0.5_moves_s101_hard/episodes.csv ] || train_to configs/ppo/film_ppo_far.yaml runs/ppo/film_ppo_far 400
 val_moves $C film_ppo_far_c400 101 easy,medium,hard
 val_moves rfsg/data/checkpoints/film_ppo_64_v1.pt film_ppo_64_v1 101 easy,medium,hard
 $PY benchmarks/paired_comparison.py --seeds 101 --difficulties easy,medium,hard --a "film_ppo_64_v1=$S/film_ppo_64_v1" \

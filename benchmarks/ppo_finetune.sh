@@ -14,23 +14,15 @@ PY=${PYTHON:-python}
 RFSG=${RFSG:-rfsg}
 export PYTHONUNBUFFERED=1
 S=docs/data/stop_threshold
-measure() {  # CHECKPOINT FOLDER: greedy STOP at 0.5, sampled moves, three seeds, val easy + medium
-  for s in 101 1 2; do for d in easy medium; do
-    w=$S/$2/t0.5_moves_s${s}_$d
-    [ -f $w/episodes.csv ] || OMP_NUM_THREADS=1 $RFSG eval --checkpoint $1 --split val --difficulty $d --num-envs 1 \
-      --sample-moves --seed $s --out $w model.stop_threshold=0.5
-  done; done
-}
+source benchmarks/steps.sh
+measure() { val_moves $1 $2 101,1,2 easy,medium; }  # CHECKPOINT FOLDER: three seeds, val easy + medium
 # config:run name:updates to train:checkpoints to measure (8 envs x 64 steps = 512 frames an update). The
 # moves-only arm without the imitation term (film_v2_moves.yaml) was stopped by hand at update 95 (its committed
 # metrics); it is trained to 100 here and only its training curve is tabled.
 for spec in film_v2_moves:-:100: film_v2_moves_il:ppo_film_v2:2400:200,400,800,1200,1600,2000,2400 rfsg_v1_moves_il:ppo_rfsg_v1:400:400; do
   IFS=: read -r arm name updates measured <<< "$spec"
   run=runs/ppo/$arm
-  if [ ! -f $run/ckpt/ckpt.$(printf %07d "$updates").pt ]; then
-    again=$([ -f $run/ckpt/latest.pt ] && echo --resume || true)
-    OMP_NUM_THREADS=1 $RFSG train --config configs/ppo/$arm.yaml train.total_frames=$((updates * 512)) $again
-  fi
+  train_to configs/ppo/$arm.yaml $run $updates
   for k in ${measured//,/ }; do measure $run/ckpt/ckpt.$(printf %07d "$k").pt ${name}_c$k; done
   [ -f docs/data/ppo/$arm/metrics.jsonl ] && continue  # the committed curve is the measured run's
   mkdir -p docs/data/ppo/$arm && cp $run/metrics.jsonl docs/data/ppo/$arm/

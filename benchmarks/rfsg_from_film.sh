@@ -15,21 +15,16 @@ PY=${PYTHON:-python}
 RFSG=${RFSG:-rfsg}
 export PYTHONUNBUFFERED=1
 S=docs/data/stop_threshold
-source benchmarks/val_moves.sh
+source benchmarks/steps.sh
 measure() { val_moves $1 $2 101 easy,medium "${@:3}"; }  # CHECKPOINT FOLDER [OVERRIDES...]
-train() {  # CONFIG RUN_DIR UPDATES
-  [ -f $2/ckpt/ckpt.$(printf %07d "$3").pt ] && return
-  again=$([ -f $2/ckpt/latest.pt ] && echo --resume || true)
-  OMP_NUM_THREADS=1 $RFSG train --config $1 train.total_frames=$(($3 * 512)) $again
-}
 # The committed runs used the fp32 400- and 800-update checkpoints, since pruned by train.keep_checkpoints; the
 # 400-update one lives on as its fp16 snapshot, and the 800-update one is rebuilt if it is gone.
 START=rfsg/data/checkpoints/wip/rfsg_ppo_64_wip.pt
 C800=runs/ppo/keep/rfsg_v1_moves_il_c800.pt
-train configs/ppo/rfsg_kickstart_film.yaml runs/ppo/rfsg_kickstart_film 560
-train configs/il/rfsg_distill_film.yaml runs/il/rfsg_distill_film 160
+train_to configs/ppo/rfsg_kickstart_film.yaml runs/ppo/rfsg_kickstart_film 560
+train_to configs/il/rfsg_distill_film.yaml runs/il/rfsg_distill_film 160
 if [ ! -f $C800 ]; then
-  train configs/ppo/rfsg_v1_moves_il.yaml runs/ppo/rfsg_v1_moves_il 800
+  train_to configs/ppo/rfsg_v1_moves_il.yaml runs/ppo/rfsg_v1_moves_il 800
   mkdir -p runs/ppo/keep && cp runs/ppo/rfsg_v1_moves_il/ckpt/ckpt.0000800.pt $C800
 fi
 for k in 200 560; do measure runs/ppo/rfsg_kickstart_film/ckpt/ckpt.0000$k.pt rfsg_kickstart_c$k; done

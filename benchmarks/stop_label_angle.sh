@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 PY=${PYTHON:-python}
 RFSG=${RFSG:-rfsg}
 S=docs/data/stop_threshold
-source benchmarks/val_moves.sh
+source benchmarks/steps.sh
 for a in 30 60; do
   c=runs/pretrain_film_ppo_switch_$a/ckpt/ckpt.0001000.pt
   [ -f $S/film_ppo_switch_$a/t0.5_moves_s101_medium/episodes.csv ] || [ -f $c ] || \

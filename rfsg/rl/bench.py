@@ -94,7 +94,7 @@ def _learner(spec: dict) -> dict:
     from rfsg.models import build_policy
     from rfsg.models.fast import FastPolicy
     from rfsg.rl.aggregate import EpisodeBuffer
-    from rfsg.rl.il import make_learner
+    from rfsg.rl.il import make_learner, stores_labels
     from rfsg.rl.rollout import RolloutStorage
 
     cfg = _config(spec, "unused")
@@ -108,14 +108,16 @@ def _learner(spec: dict) -> dict:
            "imagegoal": torch.randint(0, 256, (N, R, R, 3), dtype=torch.uint8, device=device),
            "detections": torch.zeros(N, k, 6, device=device),
            "num_detections": torch.zeros(N, 1, dtype=torch.long, device=device)}
-    il = spec["algo"] != "ppo"
     every = max(1, T // 2) if cfg.il.buffer_episodes else T + 1  # episode length in the learner-only rollout
 
-    def labels():  # what the trainer's _labels stores for a supervised run (random values: runtime only)
-        if not (il or cfg.ppo.il_coef > 0):
+    def labels():  # what the trainer stores with each step (random values: runtime only)
+        if not stores_labels(cfg):
             return None
-        return {"expert_action": torch.randint(0, cfg.env.num_actions, (N, 1), device=device),
-                "goal_relative": torch.randn(N, len(GOAL_RELATIVE), device=device)}
+        out = {"expert_action": torch.randint(0, cfg.env.num_actions, (N, 1), device=device),
+               "goal_relative": torch.randn(N, len(GOAL_RELATIVE), device=device)}
+        if cfg.il.teacher:
+            out["teacher_log_probs"] = torch.log_softmax(torch.randn(N, policy.num_actions, device=device), -1)
+        return out
 
     # Fill the buffer as the trainer does: act through the fast step, store the policy's own state keys.
     actor = FastPolicy(policy)

@@ -110,6 +110,12 @@ class ImitationPPO(PPO):
         return total + self.cfg.il_coef * imitation, parts
 
 
+def stores_labels(cfg) -> bool:
+    """Whether a run stores the env's privileged labels (rfsg.envs.supervision) with its rollouts: DAgger,
+    the supervision head and the imitation term read them (the trainer and ``rfsg bench train`` ask here)."""
+    return cfg.train.algo == "il" or cfg.model.supervision or cfg.ppo.il_coef > 0
+
+
 def make_learner(policy, cfg, **kwargs):
     """The learner ``train.algo`` and ``ppo.il_coef`` name: DAgger, ImitationPPO or PPO (the trainer and
     ``rfsg bench train`` build the same one)."""

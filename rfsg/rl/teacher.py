@@ -37,9 +37,7 @@ class Teacher:
             if own != theirs:
                 raise ConfigError(f"il.teacher {path} was trained with {name}={theirs}, this run has {own}: "
                                   f"the teacher must see the same frames and choose among the same actions")
-        for p in policy.parameters():
-            p.requires_grad_(False)
-        self.path, self.fast, self.device = path, FastPolicy(policy), device
+        self.fast, self.device = FastPolicy(policy), device  # frozen: no optimiser holds its weights
         self.state = None
 
     def reset(self, num_envs: int) -> None:

@@ -32,7 +32,7 @@ from rfsg.rl.distributed import (DistInfo, StragglerCounter, all_gather_objects,
                                  shutdown, worker_device, wrap_ddp)
 from rfsg.rl.logger import EpisodeWindow, RunLogger
 from rfsg.rl.aggregate import EpisodeBuffer
-from rfsg.rl.il import beta, make_learner
+from rfsg.rl.il import beta, make_learner, stores_labels
 from rfsg.rl.ppo import EvaluateSequence
 from rfsg.rl.rollout import RolloutStorage, obs_to_torch
 from rfsg.rl.teacher import Teacher
@@ -145,7 +145,7 @@ class Trainer:
         from rfsg.models import build_policy
 
         # The privileged signals (rfsg.envs.supervision) go to the learner only, never to the policy's input.
-        self.supervised = tc.algo == "il" or cfg.model.supervision or cfg.ppo.il_coef > 0
+        self.supervised = stores_labels(cfg)
         env_cfg = dataclasses.replace(cfg.env, supervision=True) if self.supervised else cfg.env
         self.envs = make_vector_env(env_cfg, tc.num_envs, env_seeds(cfg, self.info, 0)[0], detector_cfg=cfg.detector)
         self.policy = build_policy(cfg).to(self.device)

@@ -46,3 +46,23 @@ def test_a_missing_config_is_named_before_anything_runs(tmp_path, capsys):
     assert main(["bench", "train", "--configs", f"{REPO / 'configs/tiny.yaml'},film"]) == 2
     err = capsys.readouterr().err
     assert "no such config file film" in err and "configs/film.yaml" in err
+
+
+def test_the_learner_bench_stores_what_the_trainer_stores(tmp_path):
+    """The learner-only bench asks rfsg.rl.il.stores_labels, as the trainer does, and with il.teacher also
+    stores the teacher's log-probabilities (the imitation term reads them; without them it raised KeyError)."""
+    from rfsg.rl import bench
+    from rfsg.rl.il import stores_labels
+
+    assert [stores_labels(load_config(None, o)) for o in
+            (["train.algo=il"], ["model.supervision=true"], ["ppo.il_coef=0.5"], [])] == [True, True, True, False]
+    spec = {"kind": "learner", "algo": "ppo", "resolution": 64, "bf16": False, "num_envs": 2, "num_steps": 4,
+            "updates": 1, "threads": 1, "rollout_threads": 1, "device": "cpu"}
+    sizes = {}
+    for name, extra in (("plain", ""), ("imitation", "ppo:\n  il_coef: 0.5\n"),
+                        ("teacher", "ppo:\n  il_coef: 0.5\nil:\n  teacher: unused.pt\n")):
+        (tmp_path / f"{name}.yaml").write_text(f"base: {REPO / 'configs/tiny.yaml'}\nmodel:\n  supervision: false\n{extra}")
+        sizes[name] = bench._learner({**spec, "config": str(tmp_path / f"{name}.yaml")})["bytes_per_step"]
+    num_actions = load_config(REPO / "configs/tiny.yaml").env.num_actions
+    assert sizes["imitation"] > sizes["plain"]  # the expert's labels
+    assert sizes["teacher"] - sizes["imitation"] >= num_actions * 4  # + one float32 per action
