@@ -187,12 +187,19 @@ class PretrainConfig:
     checkpoint_interval: int = 250
     render_workers: int = 2
     """Processes rendering the views (the result does not depend on it)."""
-    trainable: Literal["all", "supervision"] = "all"
+    trainable: Literal["all", "supervision", "fusion"] = "all"
     """all: the encoder, the supervision head, the GRU and the actor learn. supervision: only the
     supervision head learns, and the rest of the loaded policy stays as it is (eval mode: its input
     statistics too). With ``model.stop_switch`` that head's STOP logit is the switch, so this recalibrates
     a trained agent's STOP to another label (``env.stop_label_distance``, ``env.stop_label_angle``)
-    without moving its policy."""
+    without moving its policy. fusion: only the goal-guided fusions learn, to reproduce the fused maps
+    and visual embedding of the model ``train.init_from`` loads (or ``fusion_teacher``; rfsg.rl.fusion_fit), which is how an
+    RFSG agent takes over a trained FiLM agent's navigation; the pair targets are not used, so their
+    coefficients (``action_coef``, ``covis_coef``, ``inview_coef``, ``depth_coef``) must be 0."""
+    fusion_teacher: str = ""
+    """``trainable: fusion``: the checkpoint whose fused maps the fusions learn (empty: the one
+    ``train.init_from`` loads). Set it to go on from an earlier fit: ``train.init_from`` the fit's
+    checkpoint, this the teacher."""
     cache_dir: str = ""
     """Where the rendered views are kept (empty: train.run_dir); a second run with the same scenes,
     version, resolution and seed reuses them."""
@@ -210,8 +217,12 @@ class PretrainConfig:
             raise ConfigError("'pretrain.augment_shift' and 'landmark_per_goal' must be >= 0 and "
                               f"'pretrain.augment_jitter' in [0, 1), got {self.augment_shift}, "
                               f"{self.landmark_per_goal}, {self.augment_jitter}")
-        if self.trainable not in ("all", "supervision"):
-            raise ConfigError(f"'pretrain.trainable' must be all or supervision, got {self.trainable!r}")
+        if self.trainable not in ("all", "supervision", "fusion"):
+            raise ConfigError(f"'pretrain.trainable' must be all, supervision or fusion, got {self.trainable!r}")
+        used = {k: getattr(self, k) for k in ("action_coef", "covis_coef", "inview_coef", "depth_coef") if getattr(self, k)}
+        if self.trainable == "fusion" and used:
+            raise ConfigError(f"pretrain.trainable=fusion trains on the teacher's fused maps alone, but {used} would "
+                              "add targets that nothing trains: set them to 0")
         if not 0.0 <= self.stop_fraction <= 1.0:
             raise ConfigError(f"'pretrain.stop_fraction' must lie in [0, 1], got {self.stop_fraction}")
         if min(self.covis_coef, self.inview_coef, self.depth_coef) < 0:

@@ -36,6 +36,7 @@ import yaml
 from rfsg.envs.supervision import goal_relative
 from rfsg.envs.visibility import sees
 from rfsg.errors import ConfigError
+from rfsg.rl.fusion_fit import fusion_losses, freeze_all_but_fusions
 from rfsg.models.supervision import STOP_SUCCESS, supervision_loss
 
 
@@ -322,6 +323,15 @@ def augment(rgb: torch.Tensor, generator: torch.Generator, shift: int, jitter: f
     return x.clamp(0, 255).round().to(torch.uint8).permute(0, 2, 3, 1).contiguous()
 
 
+def pair_inputs(pairs: ViewPairs, goal_ids, rows, device, transform=None) -> tuple[dict, torch.Tensor]:
+    """The observations of ``rows`` (mapped by ``transform``) and the M goal images of ``goal_ids``, with
+    the goal of each row (``goal_index``, K rows per goal)."""
+    rgb = torch.from_numpy(pairs.obs[rows])
+    obs = {"rgb": (rgb if transform is None else transform(rgb)).to(device),
+           "imagegoal": torch.from_numpy(pairs.goals[goal_ids]).to(device)}
+    return obs, torch.arange(len(goal_ids), device=device).repeat_interleave(len(rows) // len(goal_ids))
+
+
 def pair_predictions(policy, pairs: ViewPairs, goal_ids, rows, device, transform=None, heads=None):
     """Each pair as the first step of an episode (zero GRU state, no previous action), for goals
     ``goal_ids`` with K rows each -> (supervision head (M * K, 6), action logits (M * K, A), the
@@ -329,11 +339,7 @@ def pair_predictions(policy, pairs: ViewPairs, goal_ids, rows, device, transform
     (:func:`make_training_heads`): ``covis`` logits (M * K, C, C), ``inview`` logits (M * K,), ``depth``
     log-depths (M * K, C, C)).
     ``transform`` maps the observation images (not the goals)."""
-    k = len(rows) // len(goal_ids)
-    rgb = torch.from_numpy(pairs.obs[rows])
-    obs = {"rgb": (rgb if transform is None else transform(rgb)).to(device),
-           "imagegoal": torch.from_numpy(pairs.goals[goal_ids]).to(device)}
-    goal_index = torch.arange(len(goal_ids), device=device).repeat_interleave(k)
+    obs, goal_index = pair_inputs(pairs, goal_ids, rows, device, transform)
     state = policy.initial_state(len(rows), device)
     masks = torch.zeros(len(rows), 1, device=device)
     prev = torch.zeros(len(rows), 1, dtype=torch.long, device=device)
@@ -464,10 +470,36 @@ def evaluate_pairs(policy, pairs: ViewPairs, batches, device, success_distance: 
     return out
 
 
+@torch.no_grad()
+def fusion_r2(student, teacher, pairs: ViewPairs, batches, device) -> dict[str, float]:
+    """R^2 of the student's fused maps and visual embedding against the teacher's on held-out ``batches``
+    (``pretrain.trainable: fusion``), per term, averaged over the batches."""
+    per_batch = [fusion_losses(student, teacher, *pair_inputs(pairs, goal_ids, rows, device))
+                 for goal_ids, rows, _, _ in batches]
+    return {k: float(np.mean([1.0 - b[k].item() for b in per_batch])) for k in per_batch[0]}
+
+
 RENDER_KEYS = ("goals_per_scene", "near_per_goal", "near_radius", "far_per_scene", "landmark_per_goal")
 UNRENDERED_ENV_KEYS = ("search_view_yaw", "search_seen_within", "stop_label_distance")
 """Env settings added after the cache name's recipe that change no view or label of the pairs: left out of
 it, so that the caches rendered before them stay valid."""
+
+
+def held_out_batches(cfg, val_pairs: ViewPairs) -> list:
+    """The fixed ``val`` batches that every evaluation of a pretraining run measures (seed + 2)."""
+    pc = cfg.pretrain
+    rng = np.random.default_rng(cfg.seed + 2)
+    return [sample_batch(val_pairs, rng, pc.batch_goals, pc.obs_per_goal, pc.stop_fraction, cfg.env.stop_label_radius,
+                         pc.max_distance, math.radians(cfg.env.stop_label_angle), pc.visible_fraction,
+                         math.radians(pc.shared_view_yaw)) for _ in range(pc.eval_batches)]
+
+
+def held_out_pairs(cfg) -> ViewPairs:
+    """The ``val`` views of ``cfg``'s pretraining run, from its cache (rendered if it is missing)."""
+    pc = cfg.pretrain
+    data_dir = Path(pc.cache_dir) if pc.cache_dir else Path(cfg.train.run_dir)
+    data_dir.mkdir(parents=True, exist_ok=True)
+    return _view_pairs(cfg, "val", pc.val_scenes, cfg.seed + 1, data_dir)
 
 
 def _view_pairs(cfg, split: str, num_scenes: int, seed: int, data_dir: Path) -> ViewPairs:
@@ -491,6 +523,28 @@ def _view_pairs(cfg, split: str, num_scenes: int, seed: int, data_dir: Path) -> 
     return pairs
 
 
+def _pair_losses(policy, heads, pairs: ViewPairs, goal_ids, rows, labels, actions, device, transform, pc, yaw) -> dict:
+    """The pretraining targets of one batch: the goal-relative supervision, the training-only heads' targets,
+    the first action's cross-entropy and the policy's auxiliary loss, each weighted."""
+    pred, logits, aux, extra = pair_predictions(policy, pairs, goal_ids, rows, device, transform, heads)
+    visible = torch.from_numpy(pairs.visibility(goal_ids, rows)).to(device)
+    shared = visible if pc.shared_view_yaw >= 180 else torch.from_numpy(pairs.visibility(goal_ids, rows, yaw)).to(device)
+    losses = supervision_loss(pred, torch.from_numpy(labels).to(device), shared if pc.mask_direction else None)
+    if "covis" in extra:
+        target = torch.from_numpy(pairs.covisibility(goal_ids, rows)).to(device)
+        losses["covis"] = pc.covis_coef * F.binary_cross_entropy_with_logits(extra["covis"].float(), target)
+    if "inview" in extra:
+        losses["inview"] = pc.inview_coef * F.binary_cross_entropy_with_logits(extra["inview"].float(), visible.float())
+    if "depth" in extra:
+        target = torch.from_numpy(pairs.obs_depth[rows]).float().log().to(device)
+        losses["depth"] = pc.depth_coef * F.l1_loss(extra["depth"].float(), target)
+    if pc.action_coef:
+        losses["action"] = pc.action_coef * F.cross_entropy(logits.float(), torch.from_numpy(actions).to(device))
+    if aux is not None:
+        losses["distill"] = aux
+    return losses
+
+
 def pretrain(cfg, resume: bool = False) -> Path:
     """Run the pretraining of ``cfg`` (its ``pretrain`` section) in ``train.run_dir``; -> last checkpoint."""
     from rfsg.config import config_to_dict, resolve_device
@@ -506,6 +560,8 @@ def pretrain(cfg, resume: bool = False) -> Path:
     if cfg.model.scene_graph:
         raise ConfigError("rfsg pretrain trains the encoder without the scene graph (it needs episodes): set "
                           "model.scene_graph=false here; rfsg train --init-from then loads all but the graph")
+    if pc.trainable == "fusion" and not cfg.train.init_from:
+        raise ConfigError("pretrain.trainable=fusion fits the fusions to the model train.init_from loads: set train.init_from")
     device = resolve_device(cfg.device)
     torch.manual_seed(cfg.seed)
     if cfg.train.num_threads:
@@ -516,19 +572,22 @@ def pretrain(cfg, resume: bool = False) -> Path:
     data_dir = Path(pc.cache_dir) if pc.cache_dir else run_dir
     data_dir.mkdir(parents=True, exist_ok=True)
     train_pairs = _view_pairs(cfg, "train", pc.scenes, cfg.seed, data_dir)
-    val_pairs = _view_pairs(cfg, "val", pc.val_scenes, cfg.seed + 1, data_dir)
+    val_pairs = held_out_pairs(cfg)
     # the STOP label's radius: the near pairs (stop_fraction) are drawn inside it, and its bit is 1 there
     sd, view = cfg.env.stop_label_radius, math.radians(cfg.env.stop_label_angle)
     yaw = math.radians(pc.shared_view_yaw)
-    val_rng = np.random.default_rng(cfg.seed + 2)
-    val_batches = [sample_batch(val_pairs, val_rng, pc.batch_goals, pc.obs_per_goal, pc.stop_fraction, sd, pc.max_distance, view,
-                                pc.visible_fraction, yaw) for _ in range(pc.eval_batches)]
+    val_batches = held_out_batches(cfg, val_pairs)
 
     policy = build_policy(cfg, device=device).train()
     heads = make_training_heads(pc, policy, device)
+    teacher = None
     if pc.trainable == "supervision":  # the policy stays as loaded: eval mode keeps its input statistics too
         policy.requires_grad_(False).supervision.requires_grad_(True)
         policy.eval()
+    elif pc.trainable == "fusion":
+        teacher, _ = ckpt_io.load_policy(pc.fusion_teacher or cfg.train.init_from, device)
+        teacher.requires_grad_(False)
+        freeze_all_but_fusions(policy)
     trained = [p for p in policy.parameters() if p.requires_grad] + list(heads.parameters())
     optimizer = torch.optim.Adam(trained, lr=pc.lr, eps=cfg.ppo.eps)
     counters = {"update": 0, "frames": 0, "pairs": 0, "wall_time": 0.0}
@@ -552,7 +611,7 @@ def pretrain(cfg, resume: bool = False) -> Path:
         return ckpt_io.save_checkpoint(payload, ckpt_dir, int(counters["update"]), cfg.train.keep_checkpoints)
 
     path = ckpt_dir / "latest.pt"
-    t_last, running = time.time(), {}
+    t_last, running, since = time.time(), {}, 0
     while counters["update"] < pc.steps:
         step = int(counters["update"])
         # The batch depends on (seed, step) only, so a resumed run draws the same batches.
@@ -566,22 +625,10 @@ def pretrain(cfg, resume: bool = False) -> Path:
         if pc.augment_shift or pc.augment_jitter:
             gen = torch.Generator().manual_seed(cfg.seed * 1_000_003 + step)
             transform = lambda rgb, gen=gen: augment(rgb, gen, pc.augment_shift, pc.augment_jitter)  # noqa: E731
-        pred, logits, aux, extra = pair_predictions(policy, train_pairs, goal_ids, rows, device, transform, heads)
-        visible = torch.from_numpy(train_pairs.visibility(goal_ids, rows)).to(device)
-        shared = visible if pc.shared_view_yaw >= 180 else torch.from_numpy(train_pairs.visibility(goal_ids, rows, yaw)).to(device)
-        losses = supervision_loss(pred, torch.from_numpy(labels).to(device), shared if pc.mask_direction else None)
-        if "covis" in extra:
-            target = torch.from_numpy(train_pairs.covisibility(goal_ids, rows)).to(device)
-            losses["covis"] = pc.covis_coef * F.binary_cross_entropy_with_logits(extra["covis"].float(), target)
-        if "inview" in extra:
-            losses["inview"] = pc.inview_coef * F.binary_cross_entropy_with_logits(extra["inview"].float(), visible.float())
-        if "depth" in extra:
-            target = torch.from_numpy(train_pairs.obs_depth[rows]).float().log().to(device)
-            losses["depth"] = pc.depth_coef * F.l1_loss(extra["depth"].float(), target)
-        if pc.action_coef:
-            losses["action"] = pc.action_coef * F.cross_entropy(logits.float(), torch.from_numpy(actions).to(device))
-        if aux is not None:
-            losses["distill"] = aux
+        if teacher is not None:
+            losses = fusion_losses(policy, teacher, *pair_inputs(train_pairs, goal_ids, rows, device, transform))
+        else:
+            losses = _pair_losses(policy, heads, train_pairs, goal_ids, rows, labels, actions, device, transform, pc, yaw)
         loss = sum(losses.values())
         if not torch.isfinite(loss):
             raise FloatingPointError(f"pretraining loss is {loss.item()} at step {step}: lower pretrain.lr")
@@ -596,15 +643,19 @@ def pretrain(cfg, resume: bool = False) -> Path:
         counters["pairs"] += len(rows)
         for k, v in losses.items():
             running[k] = running.get(k, 0.0) + v.item()
+        since += 1
         done = counters["update"]
         if done % pc.eval_interval == 0 or done == pc.steps:
-            values = {f"loss/{k}": v / pc.eval_interval for k, v in running.items()}
+            # per step since the last evaluation: the last one may follow fewer than eval_interval steps
+            values = {f"loss/{k}": v / since for k, v in running.items()}
             values.update({f"val/{k}": v for k, v in evaluate_pairs(policy, val_pairs, val_batches, device, sd,
                                                                               heads=heads).items()})
+            if teacher is not None:
+                values.update({f"val/fusion_r2_{k}": v for k, v in fusion_r2(policy, teacher, val_pairs, val_batches, device).items()})
             values["perf/pairs_per_s"] = counters["pairs"] / max(counters["wall_time"], 1e-9)
             log.scalars(done, int(counters["pairs"]), values)
             print(f"step {done}/{pc.steps} " + " ".join(f"{k.split('/', 1)[1]} {v:.3f}" for k, v in values.items()), flush=True)
-            running = {}
+            running, since = {}, 0
         if done % pc.checkpoint_interval == 0 or done == pc.steps:
             path = save()
     log.close()

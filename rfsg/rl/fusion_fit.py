@@ -1,0 +1,76 @@
+"""``pretrain.trainable: fusion``: a model's goal-guided fusions (Eq. 1) fitted to the fused maps of
+the model that ``train.init_from`` loads, everything else loaded from it and frozen.
+
+RFSG fine-tunes from FGPrompt, but its SCA + WDM blocks start from random weights, so on the first
+step the trained streams, compression, GRU and heads read fused maps they have never seen; on the
+CPU budget the RFSG agents never recovered the FiLM agent's navigation (docs/results.md). Here the
+fusions first learn to compute what the teacher's FiLM computes, on the same inputs: after each stage
+i, the student's fused map ``Y_i = W1(g_i) * u_i + W2 g_i`` is regressed on the teacher's, and the
+visual embedding on the teacher's, and so is their goal contrast (:func:`fusion_losses`). The
+student runs its own chain (its stage i + 1 reads its own ``Y_i``), so a stage's error is what the
+next stage sees. Each term is the mean squared error over the target's variance over the batch
+(1 - R^2), so that the 32-channel and 256-channel stages weigh alike.
+"""
+
+from __future__ import annotations
+
+import torch
+
+
+def normalized_mse(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    """``mean((pred - target)^2) / var(target)``, the variance over the batch per element, averaged
+    (1 - R^2 of ``pred`` as a predictor of ``target``); 0 for a perfect fit, 1 for the batch mean."""
+    var = target.float().var(0, unbiased=False).mean().clamp_min(1e-12)
+    return (pred.float() - target.float()).pow(2).mean() / var
+
+
+def fused_maps(policy, obs: dict, goal_index: torch.Tensor) -> tuple[list[torch.Tensor], torch.Tensor]:
+    """The policy's fused map after each stage and its visual embedding, each pair as an episode's first
+    step (``goal_index`` as in :meth:`rfsg.models.encoder.GoalFusionEncoder.forward`)."""
+    n = len(goal_index)
+    device = goal_index.device
+    state = policy.initial_state(n, device)
+    masks = torch.zeros(n, 1, device=device)
+    graph_state = {k: v for k, v in state.items() if k != "rnn"}
+    with policy.encoder.capture_stages() as maps:
+        visual, _, _ = policy.encoder(obs, graph_state, masks, False, goal_index)
+    return list(maps), visual
+
+
+def fusion_losses(student, teacher, obs: dict, goal_index: torch.Tensor) -> dict[str, torch.Tensor]:
+    """``{"stage1".."stage4", "embedding", "supervision"}`` and the same with ``_goal``: normalized MSE of
+    the student's fused maps, visual embedding and goal-relative head (whose STOP logit is the switch of
+    ``model.stop_switch``) against the teacher's (the teacher without gradients), and of their goal
+    contrast, each observation's output under its own goal minus under another goal of the batch.
+    The head's outputs are a few directions of the embedding that decide STOP, which an R^2 of 0.95
+    on the whole embedding left with twice the teacher's wrong STOPs.
+
+    The contrast is the part of the teacher's maps that the goal decides. It is a few percent of their
+    variance, which the observation dominates: a student that ignores the goal and predicts the
+    teacher's map averaged over goals has R^2 0.92 on the embedding but a STOP AUC of 0.47, against
+    the teacher's 0.95 (docs/results.md, "RFSG's fusion taught by FiLM's")."""
+    m = int(goal_index.max()) + 1
+    if m < 2:
+        raise ValueError("the goal contrast needs at least two goals in the batch")
+    both = torch.cat([goal_index, (goal_index + 1) % m])  # each row under its own goal, then the next goal
+    obs = {**obs, "rgb": torch.cat([obs["rgb"], obs["rgb"]])}
+    with torch.no_grad():
+        t_maps, t_visual = fused_maps(teacher, obs, both)
+    s_maps, s_visual = fused_maps(student, obs, both)
+    n = len(goal_index)
+    terms = [*((f"stage{i + 1}", s, t) for i, (s, t) in enumerate(zip(s_maps, t_maps))), ("embedding", s_visual, t_visual)]
+    if student.supervision is not None:
+        terms.append(("supervision", student.supervision(s_visual), teacher.supervision(t_visual).detach()))
+    losses = {}
+    for name, s, t in terms:
+        losses[name] = normalized_mse(s[:n], t[:n])
+        losses[f"{name}_goal"] = normalized_mse(s[:n] - s[n:], t[:n] - t[n:])
+    return losses
+
+
+def freeze_all_but_fusions(policy) -> list[torch.nn.Parameter]:
+    """Only ``encoder.fusions`` learn; eval mode keeps the loaded input statistics. -> the trained parameters."""
+    policy.requires_grad_(False)
+    policy.encoder.fusions.requires_grad_(True)
+    policy.eval()
+    return list(policy.encoder.fusions.parameters())

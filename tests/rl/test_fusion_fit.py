@@ -1,0 +1,104 @@
+"""pretrain.trainable=fusion: RFSG's fusions fitted to a FiLM model's fused maps, the rest loaded and frozen
+(rfsg.rl.fusion_fit)."""
+
+import numpy as np
+import pytest
+import torch
+
+from rfsg.config import load_config
+from rfsg.errors import ConfigError
+from rfsg.models import build_policy
+from rfsg.rl.checkpoint import init_from, load_checkpoint, load_policy
+from rfsg.rl.fusion_fit import fusion_losses, normalized_mse
+from rfsg.rl.pretrain import ViewPairs, fusion_r2, pair_inputs, pretrain, sample_batch
+from tests.rl.test_pretrain_shared_view import TINY
+
+FIT = ["pretrain.trainable=fusion", "pretrain.action_coef=0", "model.fusion=rfsg", "train.init_keep_actions=true",
+       "train.init_reset_critic=false"]
+STEPS = 150
+
+
+def test_normalized_mse_by_hand():
+    target = torch.tensor([[1.0, 2.0], [3.0, 6.0]])  # variances over the batch 1 and 4, mean 2.5
+    pred = target + torch.tensor([[1.0, 0.0], [1.0, 0.0]])  # squared error 0.5 on average
+    assert normalized_mse(pred, target).item() == pytest.approx(0.2)
+    assert normalized_mse(target.mean(0, keepdim=True).expand_as(target), target).item() == pytest.approx(1.0)
+    assert normalized_mse(target, target).item() == 0.0
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """A FiLM teacher (a few pretraining steps) and an RFSG student fitted to it for STEPS steps, measured on
+    the pairs it was fitted on."""
+    root = tmp_path_factory.mktemp("fusion_fit")
+    common = [*TINY, f"pretrain.cache_dir={root / 'pairs'}", "pretrain.eval_interval=1000"]
+    teacher = pretrain(load_config(None, [*common, f"train.run_dir={root / 'film'}", "pretrain.steps=4",
+                                          "pretrain.checkpoint_interval=4", "pretrain.lr=2e-3"]))
+    fitted = pretrain(load_config(None, [*common, *FIT, f"train.run_dir={root / 'rfsg'}", f"train.init_from={teacher}",
+                                         f"pretrain.steps={STEPS}", f"pretrain.checkpoint_interval={STEPS}",
+                                         "pretrain.lr=3e-3", "pretrain.warmup_steps=5"]))
+    cfg = load_config(None, [*common, *FIT])
+    pairs = next(ViewPairs.load(p) for p in sorted((root / "pairs").glob("pairs_train_*.npz")))  # the fitted pairs
+    rng = np.random.default_rng(0)
+    batches = [sample_batch(pairs, rng, 4, 6, 0.35, 1.0, 8.0) for _ in range(3)]
+    return teacher, fitted, cfg, pairs, batches
+
+
+def test_the_fitted_fusions_reproduce_the_teachers_maps_beyond_the_fresh_ones(runs):
+    teacher_path, fitted_path, cfg, pairs, batches = runs
+    teacher, _ = load_policy(teacher_path, "cpu")
+    fitted, _ = load_policy(fitted_path, "cpu")
+    fresh = build_policy(cfg, device="cpu").eval()  # the control: the same load, no fitting
+    init_from(fresh, teacher_path, skip=())
+    before = fusion_r2(fresh, teacher, pairs, batches, "cpu")
+    after = fusion_r2(fitted, teacher, pairs, batches, "cpu")
+    assert set(after) == {f"{t}{g}" for t in ("stage1", "stage2", "stage3", "stage4", "embedding", "supervision")
+                          for g in ("", "_goal")}
+    for k in after:  # measured: every term gains 0.4 to 48 (the fresh head's R^2 is -47)
+        assert after[k] > before[k] + 0.2, (k, before[k], after[k])
+    # what the heads read: measured 0.85 / 0.90 for the embedding and the head, their goal contrasts 0.90 / 0.94
+    assert min(after["embedding"], after["supervision"], after["embedding_goal"], after["supervision_goal"]) > 0.6, after
+
+
+def test_only_the_fusions_move(runs):
+    teacher_path, fitted_path, *_ = runs
+    teacher, fitted = load_checkpoint(teacher_path)["model"], load_checkpoint(fitted_path)["model"]
+    shared = [k for k in fitted if k in teacher]
+    assert len(shared) > 50 and not any(k.startswith("encoder.fusions.") for k in shared)
+    for k in shared:  # the input statistics too: the frozen policy is in eval mode
+        torch.testing.assert_close(fitted[k], teacher[k], rtol=0, atol=0, msg=k)
+
+
+def test_identical_fusions_have_zero_loss_and_others_do_not(runs):
+    teacher_path, _, cfg, pairs, batches = runs
+    teacher, _ = load_policy(teacher_path, "cpu")
+    twin, _ = load_policy(teacher_path, "cpu")
+    goal_ids, rows, _, _ = batches[0]
+    same = fusion_losses(twin, teacher, *pair_inputs(pairs, goal_ids, rows, "cpu"))
+    assert all(v.item() == 0.0 for v in same.values()), same
+    other = build_policy(cfg, device="cpu").eval()
+    init_from(other, teacher_path, skip=())
+    assert all(v.item() > 0.1 for v in fusion_losses(other, teacher, *pair_inputs(pairs, goal_ids, rows, "cpu")).values())
+
+
+@pytest.mark.parametrize("extra, match", [([], "set train.init_from"),
+                                          (["pretrain.action_coef=1", "train.init_from=x.pt"], "action_coef")])
+def test_bad_fit_config_is_named(tmp_path, extra, match):
+    with pytest.raises(ConfigError, match=match):
+        pretrain(load_config(None, [*TINY, *FIT, *extra, f"train.run_dir={tmp_path}"]))
+
+
+@pytest.mark.parametrize("own_teacher", [True, False])
+def test_fusion_teacher_names_the_teacher_apart_from_init_from(runs, tmp_path, own_teacher):
+    """Going on from a fit: train.init_from the fit, pretrain.fusion_teacher the teacher. Without it the
+    fit's own maps are the target (R^2 exactly 1 at a vanishing learning rate, the control)."""
+    import json
+
+    teacher_path, fitted_path, *_ = runs
+    cache = next(p for p in teacher_path.parents if (p / "pairs").is_dir()) / "pairs"
+    extra = [] if own_teacher else [f"pretrain.fusion_teacher={teacher_path}"]
+    pretrain(load_config(None, [*TINY, *FIT, *extra, f"pretrain.cache_dir={cache}", f"train.run_dir={tmp_path}",
+                                f"train.init_from={fitted_path}", "pretrain.steps=1", "pretrain.lr=1e-30"]))
+    row = json.loads((tmp_path / "metrics.jsonl").read_text().splitlines()[-1])
+    r2 = row["val/fusion_r2_embedding"]
+    assert (r2 == pytest.approx(1.0, abs=1e-6)) if own_teacher else (r2 < 0.99), r2
