@@ -17,6 +17,8 @@ ppo:
   max_grad_norm: 0.5
 train:
   algo: ppo
+  # retired in session 16 (rfsg_ppo_64_v1.pt beats it): git show 16c4826:rfsg/data/checkpoints/rfsg_grounded_64_v1.pt
+  # > rfsg/data/checkpoints/rfsg_grounded_64_v1.pt restores it
   init_from: rfsg/data/checkpoints/rfsg_grounded_64_v1.pt
   init_reset_critic: false
   total_frames: 409600
