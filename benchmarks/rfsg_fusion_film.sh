@@ -76,6 +76,15 @@ $PY benchmarks/card_figures.py --docs
 val_moves $C rfsg_ppo_64_v1_graph_zero 101 easy,medium model.graph_zero=true
 val_moves $C rfsg_ppo_64_v1 101 easy,medium
 $PY benchmarks/paired_comparison.py --seeds 101 --a "rfsg_ppo_64_v1=$S/rfsg_ppo_64_v1" \
-  --b "the same, scene graph zeroed=$S/rfsg_ppo_64_v1_graph_zero" --docs docs/results.md --snippet rfsg_ppo_graph
+  --b "the same, scene graph zeroed=$S/rfsg_ppo_64_v1_graph_zero" --b "the fp32 training checkpoint=$S/rfsg_fusion_ppo_c350" \
+  --docs docs/results.md --snippet rfsg_ppo_graph
 [ -f docs/data/graph_effect_$N.json ] || OMP_NUM_THREADS=1 $PY benchmarks/graph_effect.py --checkpoint $C --split val \
   --difficulty easy --num-envs 1 --json docs/data/graph_effect_$N.json
+for d in easy medium; do
+  out=docs/data/diagnose/${N}_moves.val_$d.json.gz
+  [ -f $out ] && continue
+  OMP_NUM_THREADS=1 $RFSG diagnose --checkpoint $C --split val --difficulty $d --probe-episodes 20 --sample-moves --seed 101 \
+    --json runs/ppo/diag_${N}_$d.json
+  gzip -9 -c runs/ppo/diag_${N}_$d.json > $out
+done
+PYTHON=$PY benchmarks/diagnose_docs.sh
