@@ -17,7 +17,7 @@ FIT=runs/pretrain_rfsg_fusion_from_film/ckpt/ckpt.0003000.pt
 HEADS=runs/pretrain_rfsg_fusion_from_film_heads/ckpt/ckpt.0001500.pt
 [ -f $FIT ] || $RFSG pretrain --config configs/pretrain/rfsg_fusion_from_film.yaml
 [ -f $HEADS ] || OMP_NUM_THREADS=1 $RFSG pretrain --config configs/pretrain/rfsg_fusion_from_film_heads.yaml
-UPDATES=${UPDATES:-200,300,350}
+UPDATES=${UPDATES:-200,300,350,450}
 train_to configs/ppo/rfsg_fusion_film.yaml runs/ppo/rfsg_fusion_film ${UPDATES##*,}
 train_to configs/ppo/rfsg_kickstart_fusion.yaml runs/ppo/rfsg_kickstart_fusion 200
 val_moves rfsg/data/checkpoints/film_ppo_64_v1.pt film_ppo_64_v1 101 easy,medium
