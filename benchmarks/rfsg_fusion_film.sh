@@ -17,7 +17,7 @@ FIT=runs/pretrain_rfsg_fusion_from_film/ckpt/ckpt.0003000.pt
 HEADS=runs/pretrain_rfsg_fusion_from_film_heads/ckpt/ckpt.0001500.pt
 [ -f $FIT ] || $RFSG pretrain --config configs/pretrain/rfsg_fusion_from_film.yaml
 [ -f $HEADS ] || OMP_NUM_THREADS=1 $RFSG pretrain --config configs/pretrain/rfsg_fusion_from_film_heads.yaml
-UPDATES=${UPDATES:-200,300,350,450}
+UPDATES=${UPDATES:-200,300,350,450,600}
 train_to configs/ppo/rfsg_fusion_film.yaml runs/ppo/rfsg_fusion_film ${UPDATES##*,}
 train_to configs/ppo/rfsg_kickstart_fusion.yaml runs/ppo/rfsg_kickstart_fusion 200
 val_moves rfsg/data/checkpoints/film_ppo_64_v1.pt film_ppo_64_v1 101 easy,medium
@@ -49,7 +49,7 @@ $PY benchmarks/pretrain_curve.py --fusion "FiLM film_ppo_64_v1 (the teacher)" --
   --run "RFSG fusions fitted=docs/data/pretrain/pretrain_rfsg_fusion_from_film" \
   --run "+ the head's outputs=docs/data/pretrain/pretrain_rfsg_fusion_from_film_heads" --docs docs/results.md --snippet rfsg_fusion_film
 for run in rfsg_fusion_film rfsg_kickstart_fusion; do
-  [ -f docs/data/ppo/$run/metrics.jsonl ] || { mkdir -p docs/data/ppo/$run && cp runs/ppo/$run/metrics.jsonl docs/data/ppo/$run/; }
+  [ -f docs/data/ppo/$run/metrics.jsonl ] || { mkdir -p docs/data/ppo/$run && cp runs/ppo/$run/metrics.jsonl docs/data/ppo/$run/; }  # the committed rfsg_fusion_film curve keeps the last record of each update (the resume at 350 logged 351-365 again)
 done
 $PY benchmarks/train_curve.py --run "RFSG from the fitted fusions, expert-labelled=docs/data/ppo/rfsg_fusion_film" \
   --run "RFSG from the fit + heads, kickstarted by FiLM=docs/data/ppo/rfsg_kickstart_fusion" --block 50 \

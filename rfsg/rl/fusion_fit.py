@@ -5,8 +5,8 @@ RFSG fine-tunes from FGPrompt, but its SCA + WDM blocks start from random weight
 step the trained streams, compression, GRU and heads read fused maps they have never seen; on the
 CPU budget the RFSG agents never recovered the FiLM agent's navigation (docs/results.md). Here the
 fusions first learn to compute what the teacher's FiLM computes, on the same inputs: after each stage
-i, the student's fused map ``Y_i = W1(g_i) * u_i + W2 g_i`` is regressed on the teacher's, and the
-visual embedding on the teacher's, and so is their goal contrast (:func:`fusion_losses`). The
+i, the student's fused map ``Y_i = W1(g_i) * u_i + W2 g_i`` is regressed on the teacher's, as are the
+visual embedding and the goal-relative head's outputs, and so is the goal contrast of each (:func:`fusion_losses`). The
 student runs its own chain (its stage i + 1 reads its own ``Y_i``), so a stage's error is what the
 next stage sees. Each term is the mean squared error over the target's variance over the batch
 (1 - R^2), so that the 32-channel and 256-channel stages weigh alike.
