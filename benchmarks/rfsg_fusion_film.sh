@@ -17,7 +17,7 @@ FIT=runs/pretrain_rfsg_fusion_from_film/ckpt/ckpt.0003000.pt
 HEADS=runs/pretrain_rfsg_fusion_from_film_heads/ckpt/ckpt.0001500.pt
 [ -f $FIT ] || $RFSG pretrain --config configs/pretrain/rfsg_fusion_from_film.yaml
 [ -f $HEADS ] || OMP_NUM_THREADS=1 $RFSG pretrain --config configs/pretrain/rfsg_fusion_from_film_heads.yaml
-UPDATES=${UPDATES:-200,300,350,450,600}
+UPDATES=${UPDATES:-200,300,350,450,600,700}
 train_to configs/ppo/rfsg_fusion_film.yaml runs/ppo/rfsg_fusion_film ${UPDATES##*,}
 train_to configs/ppo/rfsg_kickstart_fusion.yaml runs/ppo/rfsg_kickstart_fusion 200
 val_moves rfsg/data/checkpoints/film_ppo_64_v1.pt film_ppo_64_v1 101 easy,medium
@@ -38,6 +38,7 @@ $PY benchmarks/paired_comparison.py --seeds 101 --a "FiLM film_ppo_64_v1 (the te
 # The chosen checkpoint over three seeds, against the RFSG agent it replaces and the FiLM agent (its fp32 checkpoint)
 val_moves runs/ppo/rfsg_fusion_film/ckpt/ckpt.0000350.pt rfsg_fusion_ppo_c350 1,2 easy,medium
 val_moves runs/ppo/rfsg_fusion_film/ckpt/ckpt.0000200.pt rfsg_fusion_ppo_c200 1 easy,medium
+val_moves runs/ppo/rfsg_fusion_film/ckpt/ckpt.0000600.pt rfsg_fusion_ppo_c600 1 easy,medium
 $PY benchmarks/paired_comparison.py --seeds 101,1,2 --a "RFSG PPO from rfsg_grounded_64_v1, 400 updates (wip)=$S/ppo_rfsg_v1_c400" \
   --b "RFSG from the fitted fusions + 350 PPO updates=$S/rfsg_fusion_ppo_c350" --b "FiLM film_ppo_64_v1 (fp32)=$S/ppo_film_v2_c2000" \
   --docs docs/results.md --snippet rfsg_fusion_seeds
