@@ -5,9 +5,6 @@
 # (docs/results.md, "On to the far goals"). Resumable: a finished step is skipped, a killed run resumes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-PY=${PYTHON:-python}
-RFSG=${RFSG:-rfsg}
-S=docs/data/stop_threshold
 source benchmarks/steps.sh
 C=runs/ppo/film_ppo_far/ckpt/ckpt.0000400.pt
 [ -f $S/film_ppo_far_c400/t0.5_moves_s101_hard/episodes.csv ] || train_to configs/ppo/film_ppo_far.yaml runs/ppo/film_ppo_far 400

@@ -10,10 +10,6 @@
 # skipped, a killed run resumes. FiLM trained at about 250 frames/s on one core of session 14's 2-vCPU machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-PY=${PYTHON:-python}
-RFSG=${RFSG:-rfsg}
-export PYTHONUNBUFFERED=1
-S=docs/data/stop_threshold
 source benchmarks/steps.sh
 measure() { val_moves $1 $2 101,1,2 easy,medium; }  # CHECKPOINT FOLDER: three seeds, val easy + medium
 # config:run name:updates to train:checkpoints to measure (8 envs x 64 steps = 512 frames an update). The
@@ -30,23 +26,9 @@ done
 measure rfsg/data/checkpoints/rfsg_grounded_64_v1.pt rfsg_v1_moves
 # Ship the chosen FiLM checkpoint (the highest val SR, then SPL: 2,000 updates) and measure it once on test.
 N=film_ppo_64_v1; C=rfsg/data/checkpoints/$N.pt; E=docs/data/eval
-[ -f $C ] || $RFSG snapshot runs/ppo/film_v2_moves_il/ckpt/ckpt.0002000.pt --out $C --set model.stop_threshold=0.5 \
-  --command "rfsg train --config configs/ppo/film_v2_moves_il.yaml train.total_frames=1024000"
-for s in val test test_unseen; do
-  [ -f $E/${N}_moves.$s.json ] || OMP_NUM_THREADS=1 $RFSG eval --checkpoint $C --split $s --num-envs 1 --sample-moves \
-    --out runs/ppo/ship/$s --json $E/${N}_moves.$s.json
-done
-[ -f ${C%.pt}.guard.json ] || OMP_NUM_THREADS=1 $PY benchmarks/checkpoint_guard.py $C --sets test_easy --candidates 50 \
-  --named 4 --floor 0.75 --write
-for agent in $N:$C film_grounded_64_v2:rfsg/data/checkpoints/film_grounded_64_v2.pt; do
-  for d in easy medium; do
-    out=docs/data/diagnose/${agent%%:*}_moves.val_$d.json.gz
-    [ -f $out ] && continue
-    OMP_NUM_THREADS=1 $RFSG diagnose --checkpoint ${agent#*:} --split val --difficulty $d --probe-episodes 20 \
-      --sample-moves --seed 101 --json runs/ppo/diag_${agent%%:*}_$d.json
-    gzip -9 -c runs/ppo/diag_${agent%%:*}_$d.json > $out
-  done
-done
+ship runs/ppo/film_v2_moves_il/ckpt/ckpt.0002000.pt $N "rfsg train --config configs/ppo/film_v2_moves_il.yaml train.total_frames=1024000" 4 0.75
+diagnose_moves $C ${N}_moves
+diagnose_moves rfsg/data/checkpoints/film_grounded_64_v2.pt film_grounded_64_v2_moves
 $PY benchmarks/results_table.py --row "val=$E/${N}_moves.val.json" --row "test=$E/${N}_moves.test.json" \
   --row "test_unseen=$E/${N}_moves.test_unseen.json" --docs rfsg/data/checkpoints/$N.md --snippet moves
 rows=(); for s in val test test_unseen; do

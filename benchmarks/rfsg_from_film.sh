@@ -11,10 +11,6 @@
 # (benchmarks/paired_comparison.py). Resumable: a finished step is skipped, a killed run resumes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-PY=${PYTHON:-python}
-RFSG=${RFSG:-rfsg}
-export PYTHONUNBUFFERED=1
-S=docs/data/stop_threshold
 source benchmarks/steps.sh
 measure() { val_moves $1 $2 101 easy,medium "${@:3}"; }  # CHECKPOINT FOLDER [OVERRIDES...]
 # The committed runs used the fp32 400- and 800-update checkpoints, since pruned by train.keep_checkpoints; the

@@ -8,10 +8,6 @@
 # paired against the shipped FiLM agent (benchmarks/paired_comparison.py). Resumable: a finished step is skipped.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-PY=${PYTHON:-python}
-RFSG=${RFSG:-rfsg}
-export PYTHONUNBUFFERED=1
-S=docs/data/stop_threshold
 source benchmarks/steps.sh
 FIT=runs/pretrain_rfsg_fusion_from_film/ckpt/ckpt.0003000.pt
 HEADS=runs/pretrain_rfsg_fusion_from_film_heads/ckpt/ckpt.0001500.pt
@@ -57,14 +53,8 @@ $PY benchmarks/train_curve.py --run "RFSG from the fitted fusions, expert-labell
   --docs docs/results.md --snippet rfsg_fusion_film
 # Ship the chosen RFSG checkpoint (the highest val SR over seeds, 350 updates) and measure it once on test.
 N=rfsg_ppo_64_v1; C=rfsg/data/checkpoints/$N.pt; E=docs/data/eval
-[ -f $C ] || $RFSG snapshot runs/ppo/rfsg_fusion_film/ckpt/ckpt.0000350.pt --out $C --set model.stop_threshold=0.5 \
-  --command "rfsg pretrain --config configs/pretrain/rfsg_fusion_from_film.yaml && rfsg train --config configs/ppo/rfsg_fusion_film.yaml train.total_frames=179200"
-for s in val test test_unseen; do
-  [ -f $E/${N}_moves.$s.json ] || OMP_NUM_THREADS=1 $RFSG eval --checkpoint $C --split $s --num-envs 1 --sample-moves \
-    --out runs/ppo/ship_rfsg/$s --json $E/${N}_moves.$s.json
-done
-[ -f ${C%.pt}.guard.json ] || OMP_NUM_THREADS=1 $PY benchmarks/checkpoint_guard.py $C --sets test_easy --candidates 50 \
-  --named 10 --floor 0.7 --write
+ship runs/ppo/rfsg_fusion_film/ckpt/ckpt.0000350.pt $N \
+  "rfsg pretrain --config configs/pretrain/rfsg_fusion_from_film.yaml && rfsg train --config configs/ppo/rfsg_fusion_film.yaml train.total_frames=179200" 10 0.7
 $PY benchmarks/results_table.py --row "val=$E/${N}_moves.val.json" --row "test=$E/${N}_moves.test.json" \
   --row "test_unseen=$E/${N}_moves.test_unseen.json" --docs rfsg/data/checkpoints/$N.md --snippet moves
 rows=(); for s in val test test_unseen; do
@@ -81,11 +71,5 @@ $PY benchmarks/paired_comparison.py --seeds 101 --a "rfsg_ppo_64_v1=$S/rfsg_ppo_
   --docs docs/results.md --snippet rfsg_ppo_graph
 [ -f docs/data/graph_effect_$N.json ] || OMP_NUM_THREADS=1 $PY benchmarks/graph_effect.py --checkpoint $C --split val \
   --difficulty easy --num-envs 1 --json docs/data/graph_effect_$N.json
-for d in easy medium; do
-  out=docs/data/diagnose/${N}_moves.val_$d.json.gz
-  [ -f $out ] && continue
-  OMP_NUM_THREADS=1 $RFSG diagnose --checkpoint $C --split val --difficulty $d --probe-episodes 20 --sample-moves --seed 101 \
-    --json runs/ppo/diag_${N}_$d.json
-  gzip -9 -c runs/ppo/diag_${N}_$d.json > $out
-done
+diagnose_moves $C ${N}_moves
 PYTHON=$PY benchmarks/diagnose_docs.sh

@@ -1,9 +1,19 @@
-# Sourced by the benchmark scripts (needs $RFSG); each step is skipped when its output exists.
+# Sourced by the benchmark scripts from the repository root; each step is skipped when its output exists.
+# PYTHON and RFSG name the interpreter and the CLI (default: python, rfsg); $S is where val_moves writes.
 # val_moves CHECKPOINT NAME SEEDS DIFFICULTIES [OVERRIDES...]: val runs with greedy STOP at 0.5 and sampled moves,
 #   into the folders benchmarks/stop_threshold.py and paired_comparison.py read
 #   (docs/data/stop_threshold/NAME/t0.5_moves_sS_D), e.g. val_moves C.pt film 101,1,2 easy,medium.
 # train_to CONFIG RUN_DIR UPDATES: rfsg train until RUN_DIR holds that update's checkpoint (8 envs x 64 steps
 #   = 512 frames an update), resuming a killed run.
+# ship RUN_CHECKPOINT NAME COMMAND NAMED FLOOR: rfsg snapshot of RUN_CHECKPOINT to rfsg/data/checkpoints/NAME.pt
+#   (greedy STOP at 0.5, COMMAND recorded in its card), its val, test and test_unseen runs with sampled moves
+#   (docs/data/eval/NAME_moves.SPLIT.json) and its guard (NAMED test-easy episodes, SR floor FLOOR).
+# diagnose_moves CHECKPOINT NAME: rfsg diagnose with sampled moves (seed 101, 20 probe episodes) on val easy and
+#   medium, into docs/data/diagnose/NAME.val_D.json.gz.
+PY=${PYTHON:-python}
+RFSG=${RFSG:-rfsg}
+S=docs/data/stop_threshold
+export PYTHONUNBUFFERED=1
 val_moves() {
   local ck=$1 name=$2 seeds=$3 diffs=$4; shift 4
   for s in ${seeds//,/ }; do for d in ${diffs//,/ }; do
@@ -16,4 +26,24 @@ train_to() {
   [ -f $2/ckpt/ckpt.$(printf %07d "$3").pt ] && return
   local again; again=$([ -f $2/ckpt/latest.pt ] && echo --resume || true)
   OMP_NUM_THREADS=1 $RFSG train --config $1 train.total_frames=$(($3 * 512)) $again
+}
+ship() {
+  local src=$1 n=$2 command=$3 named=$4 floor=$5 c=rfsg/data/checkpoints/$2.pt e=docs/data/eval
+  [ -f $c ] || $RFSG snapshot $src --out $c --set model.stop_threshold=0.5 --command "$command"
+  for s in val test test_unseen; do
+    [ -f $e/${n}_moves.$s.json ] || OMP_NUM_THREADS=1 $RFSG eval --checkpoint $c --split $s --num-envs 1 --sample-moves \
+      --out runs/ship/$n/$s --json $e/${n}_moves.$s.json
+  done
+  [ -f ${c%.pt}.guard.json ] || OMP_NUM_THREADS=1 $PY benchmarks/checkpoint_guard.py $c --sets test_easy --candidates 50 \
+    --named $named --floor $floor --write
+}
+diagnose_moves() {
+  mkdir -p runs/diagnose
+  for d in easy medium; do
+    local out=docs/data/diagnose/$2.val_$d.json.gz
+    [ -f $out ] && continue
+    OMP_NUM_THREADS=1 $RFSG diagnose --checkpoint $1 --split val --difficulty $d --probe-episodes 20 --sample-moves \
+      --seed 101 --json runs/diagnose/$2_$d.json
+    gzip -9 -c runs/diagnose/$2_$d.json > $out
+  done
 }

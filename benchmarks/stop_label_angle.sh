@@ -6,9 +6,6 @@
 # Resumable: a finished step is skipped.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-PY=${PYTHON:-python}
-RFSG=${RFSG:-rfsg}
-S=docs/data/stop_threshold
 source benchmarks/steps.sh
 for a in 30 60; do
   c=runs/pretrain_film_ppo_switch_$a/ckpt/ckpt.0001000.pt

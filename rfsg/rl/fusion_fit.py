@@ -27,13 +27,10 @@ def normalized_mse(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
 def fused_maps(policy, obs: dict, goal_index: torch.Tensor) -> tuple[list[torch.Tensor], torch.Tensor]:
     """The policy's fused map after each stage and its visual embedding, each pair as an episode's first
     step (``goal_index`` as in :meth:`rfsg.models.encoder.GoalFusionEncoder.forward`)."""
-    n = len(goal_index)
-    device = goal_index.device
-    state = policy.initial_state(n, device)
-    masks = torch.zeros(n, 1, device=device)
-    graph_state = {k: v for k, v in state.items() if k != "rnn"}
+    n, device = len(goal_index), goal_index.device
+    graph_state = policy.encoder.initial_state(n, device)
     with policy.encoder.capture_stages() as maps:
-        visual, _, _ = policy.encoder(obs, graph_state, masks, False, goal_index)
+        visual, _, _ = policy.encoder(obs, graph_state, torch.zeros(n, 1, device=device), False, goal_index)
     return list(maps), visual
 
 
@@ -56,11 +53,12 @@ def fusion_losses(student, teacher, obs: dict, goal_index: torch.Tensor) -> dict
     obs = {**obs, "rgb": torch.cat([obs["rgb"], obs["rgb"]])}
     with torch.no_grad():
         t_maps, t_visual = fused_maps(teacher, obs, both)
+        t_head = None if student.supervision is None else teacher.supervision(t_visual)
     s_maps, s_visual = fused_maps(student, obs, both)
     n = len(goal_index)
     terms = [*((f"stage{i + 1}", s, t) for i, (s, t) in enumerate(zip(s_maps, t_maps))), ("embedding", s_visual, t_visual)]
-    if student.supervision is not None:
-        terms.append(("supervision", student.supervision(s_visual), teacher.supervision(t_visual).detach()))
+    if t_head is not None:
+        terms.append(("supervision", student.supervision(s_visual), t_head))
     losses = {}
     for name, s, t in terms:
         losses[name] = normalized_mse(s[:n], t[:n])
@@ -68,9 +66,8 @@ def fusion_losses(student, teacher, obs: dict, goal_index: torch.Tensor) -> dict
     return losses
 
 
-def freeze_all_but_fusions(policy) -> list[torch.nn.Parameter]:
-    """Only ``encoder.fusions`` learn; eval mode keeps the loaded input statistics. -> the trained parameters."""
+def freeze_all_but_fusions(policy) -> None:
+    """Only ``encoder.fusions`` learn; eval mode keeps the loaded input statistics."""
     policy.requires_grad_(False)
     policy.encoder.fusions.requires_grad_(True)
     policy.eval()
-    return list(policy.encoder.fusions.parameters())

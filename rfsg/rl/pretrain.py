@@ -494,12 +494,16 @@ def held_out_batches(cfg, val_pairs: ViewPairs) -> list:
                          math.radians(pc.shared_view_yaw)) for _ in range(pc.eval_batches)]
 
 
+def cache_dir(cfg) -> Path:
+    """Where ``cfg``'s rendered views are kept (``pretrain.cache_dir``, else ``train.run_dir``), created."""
+    path = Path(cfg.pretrain.cache_dir or cfg.train.run_dir)
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
 def held_out_pairs(cfg) -> ViewPairs:
     """The ``val`` views of ``cfg``'s pretraining run, from its cache (rendered if it is missing)."""
-    pc = cfg.pretrain
-    data_dir = Path(pc.cache_dir) if pc.cache_dir else Path(cfg.train.run_dir)
-    data_dir.mkdir(parents=True, exist_ok=True)
-    return _view_pairs(cfg, "val", pc.val_scenes, cfg.seed + 1, data_dir)
+    return _view_pairs(cfg, "val", cfg.pretrain.val_scenes, cfg.seed + 1, cache_dir(cfg))
 
 
 def _view_pairs(cfg, split: str, num_scenes: int, seed: int, data_dir: Path) -> ViewPairs:
@@ -569,9 +573,7 @@ def pretrain(cfg, resume: bool = False) -> Path:
     run_dir = Path(cfg.train.run_dir)
     ckpt_dir = run_dir / "ckpt"
     ckpt_dir.mkdir(parents=True, exist_ok=True)
-    data_dir = Path(pc.cache_dir) if pc.cache_dir else run_dir
-    data_dir.mkdir(parents=True, exist_ok=True)
-    train_pairs = _view_pairs(cfg, "train", pc.scenes, cfg.seed, data_dir)
+    train_pairs = _view_pairs(cfg, "train", pc.scenes, cfg.seed, cache_dir(cfg))
     val_pairs = held_out_pairs(cfg)
     # the STOP label's radius: the near pairs (stop_fraction) are drawn inside it, and its bit is 1 there
     sd, view = cfg.env.stop_label_radius, math.radians(cfg.env.stop_label_angle)
