@@ -32,6 +32,5 @@ $PY benchmarks/diagnose_table.py --docs docs/results.md --snippet ppo \
 $PY benchmarks/diagnose_table.py --docs README.md --snippet readme --verdicts \
   --row "$(d "FiLM film_ppo_64_v1 (val easy + medium, greedy STOP + sampled moves)" film_ppo_64_v1_moves)" \
   --row "$(d "FiLM film_grounded_64_v2 (val easy + medium, greedy)" film_grounded_64_v2)" \
-  --row "$(d "FiLM film_grounded_64_v1 (val easy + medium, greedy)" film_grounded_64_v1)" \
   --row "$(d "RFSG rfsg_ppo_64_v1 (val easy + medium, greedy STOP + sampled moves)" rfsg_ppo_64_v1_moves)" \
   --row "$(d "FiLM film_pt_il_64_v1 (val easy + medium, greedy)" snapshot)"

@@ -15,8 +15,7 @@ from pathlib import Path
 import rfsg
 
 DEMO_CHECKPOINTS = ("rfsg/data/checkpoints/film_ppo_64_v1.pt", "rfsg/data/checkpoints/rfsg_ppo_64_v1.pt",
-                    "rfsg/data/checkpoints/film_grounded_64_v2.pt", "rfsg/data/checkpoints/film_grounded_64_v1.pt",
-                    "rfsg/data/checkpoints/film_pt_il_64_v1.pt")
+                    "rfsg/data/checkpoints/film_grounded_64_v2.pt", "rfsg/data/checkpoints/film_pt_il_64_v1.pt")
 """The trained agents shipped in the repository (resolved inside the installed package), the best first
 (test SR at their evaluation settings, docs/results.md): the demo plays each one that is there, and records
 the video of the first."""

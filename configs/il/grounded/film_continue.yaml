@@ -4,6 +4,8 @@
 base: shared_view.yaml
 seed: 101
 train:
+  # retired in session 17 (film_ppo_64_v1.pt beats it): git show c099862:rfsg/data/checkpoints/film_grounded_64_v1.pt
+  # > rfsg/data/checkpoints/film_grounded_64_v1.pt restores it
   init_from: rfsg/data/checkpoints/film_grounded_64_v1.pt
   total_frames: 737280
   checkpoint_interval: 40
