@@ -61,7 +61,7 @@ def _final_info(infos: dict, i: int) -> dict:
     return {k: v[i] for k, v in final.items() if not k.startswith("_") and final[f"_{k}"][i]}
 
 
-def _poses(envs) -> list[tuple[float, float, float]]:
+def agent_poses(envs) -> list[tuple[float, float, float]]:
     return [(float(a.pos[0]), float(a.pos[2]), float(a.dir)) for a in envs.get_attr("agent")]
 
 
@@ -95,7 +95,7 @@ def run_episodes(agent, cfg, episodes: Sequence, envs, *, record_paths: bool = F
     done = [0] * num_envs
     starts = np.ones(num_envs, bool)
     while any(t is not None for t in tracks):
-        poses = _poses(envs) if record_paths else None
+        poses = agent_poses(envs) if record_paths else None
         actions = agent.act(obs, starts, envs)
         state = getattr(agent, "state", None)
         for i, t in enumerate(tracks):

@@ -200,6 +200,14 @@ class PretrainConfig:
     """``trainable: fusion``: the checkpoint whose fused maps the fusions learn (empty: the one
     ``train.init_from`` loads). Set it to go on from an earlier fit: ``train.init_from`` the fit's
     checkpoint, this the teacher."""
+    rollout_policy: str = ""
+    """``trainable: fusion``: a checkpoint whose own training episodes (greedy STOP, sampled moves) give
+    the training pairs instead of the rendered views (rfsg.rl.rollout_pairs; empty: the rendered views).
+    The held-out metrics stay on the rendered val views."""
+    rollout_frames: int = 40000
+    """Observations recorded with ``rollout_policy``."""
+    rollout_envs: int = 8
+    """Training envs stepped together while recording (env i seeded seed + i)."""
     cache_dir: str = ""
     """Where the rendered views are kept (empty: train.run_dir); a second run with the same scenes,
     version, resolution and seed reuses them."""
@@ -223,6 +231,14 @@ class PretrainConfig:
         if self.trainable == "fusion" and used:
             raise ConfigError(f"pretrain.trainable=fusion trains on the teacher's fused maps alone, but {used} would "
                               "add targets that nothing trains: set them to 0")
+        if self.rollout_policy and (self.trainable != "fusion" or self.visible_fraction or self.mask_direction):
+            raise ConfigError(f"pretrain.rollout_policy ({self.rollout_policy}) records frames without the expert's "
+                              "labels or visibility, which only the fusion fit does without: set pretrain.trainable=fusion, "
+                              f"visible_fraction=0 and mask_direction=false (got {self.trainable!r}, "
+                              f"{self.visible_fraction}, {self.mask_direction})")
+        if self.rollout_policy and min(self.rollout_frames, self.rollout_envs) < 1:
+            raise ConfigError(f"'pretrain.rollout_frames' and 'rollout_envs' must be at least 1, got "
+                              f"{self.rollout_frames} and {self.rollout_envs}")
         if not 0.0 <= self.stop_fraction <= 1.0:
             raise ConfigError(f"'pretrain.stop_fraction' must lie in [0, 1], got {self.stop_fraction}")
         if min(self.covis_coef, self.inview_coef, self.depth_coef) < 0:

@@ -102,3 +102,26 @@ def test_fusion_teacher_names_the_teacher_apart_from_init_from(runs, tmp_path, o
     row = json.loads((tmp_path / "metrics.jsonl").read_text().splitlines()[-1])
     r2 = row["val/fusion_r2_embedding"]
     assert (r2 == pytest.approx(1.0, abs=1e-6)) if own_teacher else (r2 < 0.99), r2
+
+
+def test_a_fit_on_the_students_own_rollouts_fits_them_better(runs, tmp_path):
+    """pretrain.rollout_policy: the fitted student's own training episodes as the pairs of a fit that goes on
+    from it; on those frames the fit's R^2 gains over the student's (the frames are cached for the next run)."""
+    teacher_path, fitted_path, *_ = runs
+    cfg = load_config(None, [*TINY, *FIT, f"pretrain.cache_dir={tmp_path / 'cache'}", f"train.run_dir={tmp_path / 'run'}",
+                             f"train.init_from={fitted_path}", f"pretrain.fusion_teacher={teacher_path}",
+                             f"pretrain.rollout_policy={fitted_path}", "pretrain.rollout_frames=80",
+                             "pretrain.rollout_envs=2", "pretrain.steps=60", "pretrain.lr=3e-3",
+                             "pretrain.warmup_steps=5", "pretrain.eval_interval=1000", "pretrain.checkpoint_interval=60"])
+    refit = pretrain(cfg)
+    cached = list((tmp_path / "cache").glob("rollouts_80_*.npz"))
+    assert len(cached) == 1
+    pairs = ViewPairs.load(cached[0])
+    assert 0 < len(pairs.obs) <= 80 and (pairs.action == -1).all()
+    teacher, _ = load_policy(teacher_path, "cpu")
+    rng = np.random.default_rng(1)
+    batches = [sample_batch(pairs, rng, 4, 6, 0.35, 1.0, 8.0) for _ in range(3)]
+    before = fusion_r2(load_policy(fitted_path, "cpu")[0], teacher, pairs, batches, "cpu")
+    after = fusion_r2(load_policy(refit, "cpu")[0], teacher, pairs, batches, "cpu")
+    for k in after:  # measured: every term gains 0.15 to 4.3 (the student's own R^2 is below 0 on these frames)
+        assert after[k] > before[k] + 0.1, (k, before[k], after[k])
