@@ -125,3 +125,20 @@ def test_a_fit_on_the_students_own_rollouts_fits_them_better(runs, tmp_path):
     after = fusion_r2(load_policy(refit, "cpu")[0], teacher, pairs, batches, "cpu")
     for k in after:  # measured: every term gains 0.15 to 4.3 (the student's own R^2 is below 0 on these frames)
         assert after[k] > before[k] + 0.1, (k, before[k], after[k])
+
+
+def test_fusion_fit_frames_scores_the_teacher_itself_one_and_the_fit_below(runs, capsys):
+    """benchmarks/fusion_fit_frames.py on the fitted student's own val frames: the teacher as its own student
+    is the control (R^2 exactly 1 on every term), the fitted student is below it."""
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.spec_from_file_location("fusion_fit_frames", Path(__file__).parents[2] / "benchmarks" / "fusion_fit_frames.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    teacher_path, fitted_path, *_ = runs
+    bench.main(["--teacher", str(teacher_path), "--frames-of", str(fitted_path), "--student", f"itself={teacher_path}",
+                "--student", f"fitted={fitted_path}", "--frames", "60", "--envs", "2", "--batches", "2"])
+    rows = {line.split(" | ")[0].strip("| "): line for line in capsys.readouterr().out.splitlines() if line.startswith("| ")}
+    assert rows["itself"].count("1.000 (1.000)") == 3, rows["itself"]
+    assert "1.000 (1.000)" not in rows["fitted"], rows["fitted"]
