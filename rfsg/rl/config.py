@@ -7,7 +7,7 @@ see docs/training.md); sizes derived from them (minibatch size, number of update
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 from rfsg.errors import ConfigError
@@ -293,6 +293,12 @@ class TrainConfig:
     init_keep_actions: bool = False
     """With init_from: also load the action-dependent tensors (previous-action embedding, actor), to
     continue a run of the same action space (an IL snapshot) rather than fine-tune across action spaces."""
+    frozen: list[str] = field(default_factory=list)
+    """Submodules of the policy (dotted names: ``encoder``, ``supervision``, ``encoder.fusions``) that do not
+    learn: no gradient reaches their parameters, and they stay in eval mode, so their running input
+    statistics stay as loaded. With ``encoder`` and ``supervision`` frozen, the stop switch (the head's STOP
+    logit on the visual embedding) computes what it did at the start, and PPO trains the recurrent core,
+    the actor and the critic on it."""
 
     def validate(self) -> None:
         if self.num_envs <= 0 or self.total_frames <= 0:

@@ -99,8 +99,9 @@ class Learner:
     ``loss(out, batch) -> (total, parts)``; ``out`` is ``policy.evaluate_sequence``'s dict."""
 
     def __init__(self, policy: nn.Module, cfg: PPOConfig, evaluate: nn.Module | None = None, bf16: bool = False,
-                 supervision_coef: float = 0.0):
-        """``evaluate``: the module whose forward is ``evaluate_sequence`` (a DDP wrapper under DD-PPO)."""
+                 supervision_coef: float = 0.0, frozen_modules: Iterable[nn.Module] = ()):
+        """``evaluate``: the module whose forward is ``evaluate_sequence`` (a DDP wrapper under DD-PPO);
+        ``frozen_modules`` (``train.frozen``, their parameters already without gradients) stay in eval mode."""
         self.policy, self.cfg = policy, cfg
         self.evaluate = evaluate if evaluate is not None else EvaluateSequence(policy)
         self.params = [p for p in policy.parameters() if p.requires_grad]
@@ -109,6 +110,7 @@ class Learner:
         self.bf16 = bf16
         self.supervision_coef = supervision_coef
         self.frozen: list[nn.Parameter] = []  # parameters whose gradients this update drops
+        self.frozen_modules = list(frozen_modules)
 
     def set_progress(self, fraction_done: float, update: int = 0) -> None:
         """Linear lr / clip decay to 0 over the run, when enabled; PPO's warm-ups by ``update``."""
@@ -140,6 +142,8 @@ class Learner:
         sums: dict[str, float] = defaultdict(float)
         count = samples = 0
         self.policy.train()
+        for m in self.frozen_modules:
+            m.eval()
         rollout = (b for _ in range(cfg.ppo_epochs) for b in storage.minibatches(cfg.num_mini_batch))
         for batch in itertools.chain(rollout, extra):
             with self._autocast(device):

@@ -123,6 +123,20 @@ def init_policy(policy: nn.Module, train_cfg, verbose: bool = True) -> None:
             print(f"  loaded  {k}")
 
 
+def freeze_modules(policy: nn.Module, names: list[str]) -> list[nn.Module]:
+    """``train.frozen``: the named submodules stop learning (``requires_grad`` off); -> the modules, which
+    the learner keeps in eval mode while the rest trains."""
+    modules = dict(policy.named_modules())
+    unknown = [n for n in names if not n or n not in modules]
+    if unknown:
+        top = sorted(n for n in modules if n and "." not in n)
+        raise ConfigError(f"train.frozen names {unknown}, which this policy does not have; its modules are "
+                          f"{top} and their dotted submodules (e.g. encoder.fusions)")
+    for n in names:
+        modules[n].requires_grad_(False)
+    return [modules[n] for n in names]
+
+
 class Trainer:
     def __init__(self, cfg: Config, resume: bool = False):
         self.cfg, tc = cfg, cfg.train
@@ -157,7 +171,8 @@ class Trainer:
         evaluate = EvaluateSequence(self.policy)
         if self.info.distributed:
             evaluate = wrap_ddp(evaluate, self.device)
-        learner = dict(evaluate=evaluate, bf16=tc.bf16, supervision_coef=tc.supervision_coef)
+        learner = dict(evaluate=evaluate, bf16=tc.bf16, supervision_coef=tc.supervision_coef,
+                       frozen_modules=freeze_modules(self.policy, tc.frozen))
         self.ppo = make_learner(self.policy, cfg, **learner)
         self.teacher = Teacher(cfg.il.teacher, cfg, self.device) if cfg.il.teacher else None
         self.buffer = (EpisodeBuffer(cfg.il.buffer_episodes, tc.num_envs)

@@ -116,3 +116,38 @@ def test_make_learner_builds_what_the_config_names():
     kinds = {overrides: type(make_learner(policy, load_config(None, list(overrides))))
              for overrides in [("train.algo=il",), ("ppo.il_coef=0.5",), ()]}
     assert kinds == {("train.algo=il",): DAgger, ("ppo.il_coef=0.5",): ImitationPPO, (): PPO}
+
+
+@pytest.mark.parametrize("frozen", [["encoder", "supervision"], []])
+def test_frozen_modules_keep_their_weights_and_statistics_and_the_rest_learns(tmp_path, frozen):
+    """train.frozen: with the encoder and the supervision head frozen the stop switch's inputs and weights stay
+    bit-equal through PPO updates (the encoder's running input statistics too), while the actor learns; the
+    control (nothing frozen) moves the encoder."""
+    from rfsg.rl.trainer import Trainer
+
+    cfg = load_config(None, [*TINY_RUN, f"train.run_dir={tmp_path}", "env.num_actions=4", "train.algo=ppo",
+                             "model.fusion=film", "model.scene_graph=false", "model.supervision=true",
+                             "model.stop_switch=true", "model.stop_threshold=0.95", "ppo.sample_moves=true",
+                             "ppo.num_steps=8", "train.total_frames=32", f"train.frozen={frozen}"])
+    trainer = Trainer(cfg)
+    try:
+        before = {k: v.clone() for k, v in trainer.policy.state_dict().items()}
+        trainer.train()  # 2 updates
+        after = trainer.policy.state_dict()
+    finally:
+        trainer.close()
+    moved = {k for k in before if not torch.equal(before[k], after[k])}
+    assert any(k.startswith("actor.") for k in moved)
+    if frozen:
+        assert not any(k.startswith(("encoder.", "supervision.")) for k in moved), sorted(moved)
+    else:
+        assert any(k.startswith("encoder.") and "normalizer" not in k for k in moved)
+        assert any(k.startswith("encoder.") and "normalizer" in k for k in moved)  # its input statistics
+
+
+def test_an_unknown_frozen_module_is_named(tmp_path):
+    from rfsg.rl.trainer import Trainer
+
+    cfg = load_config(None, [*TINY_RUN, f"train.run_dir={tmp_path}", "model.scene_graph=false", "train.frozen=[encodr]"])
+    with pytest.raises(ConfigError, match=r"encodr.*encoder"):
+        Trainer(cfg)
