@@ -14,3 +14,15 @@ $PY benchmarks/paired_comparison.py --seeds 101 --difficulties easy,medium,hard 
   --b "+ 400 updates on 1-10 m goals=$S/film_ppo_far_c400" --docs docs/results.md --snippet film_far
 $PY benchmarks/train_curve.py --run "FiLM from film_ppo_64_v1, 1-10 m goals=docs/data/ppo/film_ppo_far" --block 100 \
   --docs docs/results.md --snippet film_far
+# The same with the stop switch frozen (configs/ppo/film_ppo_far_frozen.yaml: train.frozen = encoder, supervision)
+F=runs/ppo/film_ppo_far_frozen/ckpt
+for k in 200 400; do
+  [ -f $S/film_far_frozen_c$k/t0.5_moves_s101_hard/episodes.csv ] || train_to configs/ppo/film_ppo_far_frozen.yaml runs/ppo/film_ppo_far_frozen $k
+  val_moves $F/ckpt.$(printf %07d $k).pt film_far_frozen_c$k 101 easy,medium,hard
+done
+$PY benchmarks/paired_comparison.py --seeds 101 --difficulties easy,medium,hard --a "film_ppo_64_v1=$S/film_ppo_64_v1" \
+  --b "+ 400 updates on 1-10 m goals=$S/film_ppo_far_c400" --b "the same, switch frozen, 200 updates=$S/film_far_frozen_c200" \
+  --b "the same, switch frozen, 400 updates=$S/film_far_frozen_c400" --docs docs/results.md --snippet film_far_frozen
+[ -f docs/data/ppo/film_ppo_far_frozen/metrics.jsonl ] || { mkdir -p docs/data/ppo/film_ppo_far_frozen && cp runs/ppo/film_ppo_far_frozen/metrics.jsonl docs/data/ppo/film_ppo_far_frozen/; }
+$PY benchmarks/train_curve.py --run "FiLM from film_ppo_64_v1, 1-10 m goals, switch frozen=docs/data/ppo/film_ppo_far_frozen" --block 100 \
+  --docs docs/results.md --snippet film_far_frozen

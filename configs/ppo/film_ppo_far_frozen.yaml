@@ -8,5 +8,5 @@ train:
   frozen: [encoder, supervision]
   total_frames: 102400
   checkpoint_interval: 50
-  keep_checkpoints: 4
+  keep_checkpoints: 20
   run_dir: runs/ppo/film_ppo_far_frozen
