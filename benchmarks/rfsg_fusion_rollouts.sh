@@ -14,6 +14,14 @@ for c in rfsg_fusion_rollouts rfsg_fusion_views_more rfsg_fusion_rollouts2; do
   [ -f runs/pretrain_$c/ckpt/ckpt.0001500.pt ] || OMP_NUM_THREADS=1 $RFSG pretrain --config configs/pretrain/$c.yaml
   val_moves runs/pretrain_$c/ckpt/ckpt.0001500.pt $c 101 easy,medium
 done
+# PPO from the first round's agent
+for k in 200 350; do
+  train_to configs/ppo/rfsg_fusion_rollouts.yaml runs/ppo/rfsg_fusion_rollouts $k
+  val_moves runs/ppo/rfsg_fusion_rollouts/ckpt/ckpt.$(printf %07d $k).pt rfsg_rollouts_ppo_c$k 101,1 easy,medium
+done
+$PY benchmarks/paired_comparison.py --seeds 101,1 --a "350 updates from the first fit (shipped rfsg_ppo_64_v1)=$S/rfsg_fusion_ppo_c350" \
+  --b "from the rollout fit, 200 updates=$S/rfsg_rollouts_ppo_c200" --b "from the rollout fit, 350 updates=$S/rfsg_rollouts_ppo_c350" \
+  --docs docs/results.md --snippet rfsg_rollouts_ppo
 # The first PPO run carried on (train_to resumes runs/ppo/rfsg_fusion_film)
 for k in 800 1000; do
   train_to configs/ppo/rfsg_fusion_film.yaml runs/ppo/rfsg_fusion_film $k
