@@ -26,3 +26,9 @@ $PY benchmarks/paired_comparison.py --seeds 101 --difficulties easy,medium,hard 
 [ -f docs/data/ppo/film_ppo_far_frozen/metrics.jsonl ] || { mkdir -p docs/data/ppo/film_ppo_far_frozen && cp runs/ppo/film_ppo_far_frozen/metrics.jsonl docs/data/ppo/film_ppo_far_frozen/; }
 $PY benchmarks/train_curve.py --run "FiLM from film_ppo_64_v1, 1-10 m goals, switch frozen=docs/data/ppo/film_ppo_far_frozen" --block 100 \
   --docs docs/results.md --snippet film_far_frozen
+# The shipped RFSG agent the same way (configs/ppo/rfsg_ppo_far_frozen.yaml), 200 updates
+[ -f $S/rfsg_far_frozen_c200/t0.5_moves_s101_hard/episodes.csv ] || train_to configs/ppo/rfsg_ppo_far_frozen.yaml runs/ppo/rfsg_ppo_far_frozen 200
+val_moves runs/ppo/rfsg_ppo_far_frozen/ckpt/ckpt.0000200.pt rfsg_far_frozen_c200 101 easy,medium,hard
+val_moves rfsg/data/checkpoints/rfsg_ppo_64_v1.pt rfsg_ppo_64_v1 101 easy,medium,hard
+$PY benchmarks/paired_comparison.py --seeds 101 --difficulties easy,medium,hard --a "rfsg_ppo_64_v1=$S/rfsg_ppo_64_v1" \
+  --b "+ 200 updates on 1-10 m goals, switch frozen=$S/rfsg_far_frozen_c200" --docs docs/results.md --snippet rfsg_far_frozen
