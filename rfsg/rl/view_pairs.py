@@ -18,7 +18,8 @@ COVIS_CELL = 16
 
 @dataclass
 class ViewPairs:
-    """Rendered views of some scenes and the geodesic distance of every (goal, observation) pair.
+    """Rendered views of some scenes and the geodesic distance of every (goal, observation) pair (or, from
+    rfsg.rl.rollout_pairs, an agent's episodes: one "scene" per episode, its goal the only goal).
 
     Observations of scene ``s`` are rows ``obs_start[s]:obs_start[s + 1]``; goal ``g`` (of scene
     ``goal_scene[g]``) has the distances to them, and the expert's action at them, in
