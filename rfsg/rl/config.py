@@ -200,6 +200,10 @@ class PretrainConfig:
     """``trainable: fusion``: the checkpoint whose fused maps the fusions learn (empty: the one
     ``train.init_from`` loads). Set it to go on from an earlier fit: ``train.init_from`` the fit's
     checkpoint, this the teacher."""
+    fusion_also: list[str] = field(default_factory=list)
+    """``trainable: fusion``: submodules of the policy that learn beside the fusions (e.g.
+    ``[encoder.compression, encoder.visual_fc]``, the layers between the last fused map and the visual
+    embedding), so that they can make up for what the fusions leave unfitted; empty: the fusions alone."""
     rollout_policy: str = ""
     """``trainable: fusion``: a checkpoint whose own training episodes (greedy STOP, sampled moves) give
     the training pairs instead of the rendered views (rfsg.rl.rollout_pairs; empty: the rendered views).
@@ -236,6 +240,9 @@ class PretrainConfig:
                               "labels or visibility, which only the fusion fit does without: set pretrain.trainable=fusion, "
                               f"visible_fraction=0 and mask_direction=false (got {self.trainable!r}, "
                               f"{self.visible_fraction}, {self.mask_direction})")
+        if self.fusion_also and self.trainable != "fusion":
+            raise ConfigError(f"pretrain.fusion_also ({self.fusion_also}) trains modules beside the fusions of "
+                              f"pretrain.trainable=fusion, got trainable={self.trainable!r}")
         if self.rollout_policy and min(self.rollout_frames, self.rollout_envs) < 1:
             raise ConfigError(f"'pretrain.rollout_frames' and 'rollout_envs' must be at least 1, got "
                               f"{self.rollout_frames} and {self.rollout_envs}")

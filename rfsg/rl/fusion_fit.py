@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import torch
 
+from rfsg.errors import ConfigError
+
 
 def normalized_mse(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
     """``mean((pred - target)^2) / var(target)``, the variance over the batch per element, averaged
@@ -66,8 +68,16 @@ def fusion_losses(student, teacher, obs: dict, goal_index: torch.Tensor) -> dict
     return losses
 
 
-def freeze_all_but_fusions(policy) -> None:
-    """Only ``encoder.fusions`` learn; eval mode keeps the loaded input statistics."""
+def freeze_all_but_fusions(policy, also: list[str] = ()) -> None:
+    """Only ``encoder.fusions`` learn, and the submodules named in ``also`` (``pretrain.fusion_also``, e.g.
+    ``encoder.compression``, which then learns to map the student's stage-4 map to the teacher's
+    embedding); eval mode keeps the loaded input statistics."""
+    modules = dict(policy.named_modules())
+    unknown = [n for n in also if not n or n not in modules]
+    if unknown:
+        raise ConfigError(f"pretrain.fusion_also names {unknown}, which this policy does not have; e.g. "
+                          "encoder.compression, encoder.visual_fc")
     policy.requires_grad_(False)
-    policy.encoder.fusions.requires_grad_(True)
+    for n in ("encoder.fusions", *also):
+        modules[n].requires_grad_(True)
     policy.eval()

@@ -490,9 +490,9 @@ def pretrain(cfg, resume: bool = False) -> Path:
         policy.requires_grad_(False).supervision.requires_grad_(True)
         policy.eval()
     elif pc.trainable == "fusion":
+        freeze_all_but_fusions(policy, pc.fusion_also)
         teacher, _ = ckpt_io.load_policy(pc.fusion_teacher or cfg.train.init_from, device)
         teacher.requires_grad_(False)
-        freeze_all_but_fusions(policy)
     trained = [p for p in policy.parameters() if p.requires_grad] + list(heads.parameters())
     optimizer = torch.optim.Adam(trained, lr=pc.lr, eps=cfg.ppo.eps)
     counters = {"update": 0, "frames": 0, "pairs": 0, "wall_time": 0.0}

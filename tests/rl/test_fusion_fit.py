@@ -142,3 +142,25 @@ def test_fusion_fit_frames_scores_the_teacher_itself_one_and_the_fit_below(runs,
     rows = {line.split(" | ")[0].strip("| "): line for line in capsys.readouterr().out.splitlines() if line.startswith("| ")}
     assert rows["itself"].count("1.000 (1.000)") == 3, rows["itself"]
     assert "1.000 (1.000)" not in rows["fitted"], rows["fitted"]
+
+
+def test_fusion_also_trains_the_named_modules_beside_the_fusions_and_nothing_else(runs, tmp_path):
+    teacher_path, fitted_path, *_ = runs
+    cache = next(p for p in teacher_path.parents if (p / "pairs").is_dir()) / "pairs"
+    also = ["encoder.compression", "encoder.visual_fc"]
+    out = pretrain(load_config(None, [*TINY, *FIT, f"pretrain.cache_dir={cache}", f"train.run_dir={tmp_path}",
+                                      f"train.init_from={fitted_path}", f"pretrain.fusion_teacher={teacher_path}",
+                                      f"pretrain.fusion_also={also}", "pretrain.steps=5", "pretrain.lr=3e-3"]))
+    start, after = load_checkpoint(fitted_path)["model"], load_checkpoint(out)["model"]
+    moved = {k.split(".")[1] for k in after if k.startswith("encoder.") and not torch.equal(after[k], start[k])}
+    assert moved == {"fusions", "compression", "visual_fc"}, moved
+    assert all(torch.equal(after[k], start[k]) for k in after if not k.startswith(("encoder.fusions.",
+               "encoder.compression.", "encoder.visual_fc.")))
+
+
+@pytest.mark.parametrize("extra, match", [(["pretrain.fusion_also=[encoder.compresion]"], "encoder.compresion"),
+                                          (["pretrain.trainable=all", "pretrain.action_coef=1",
+                                            "pretrain.fusion_also=[encoder.compression]"], "trainable=fusion")])
+def test_bad_fusion_also_is_named(tmp_path, extra, match):
+    with pytest.raises(ConfigError, match=match):
+        pretrain(load_config(None, [*TINY, *FIT, "train.init_from=x.pt", *extra, f"train.run_dir={tmp_path}"]))
