@@ -14,6 +14,15 @@ for c in rfsg_fusion_rollouts rfsg_fusion_views_more rfsg_fusion_rollouts2; do
   [ -f runs/pretrain_$c/ckpt/ckpt.0001500.pt ] || OMP_NUM_THREADS=1 $RFSG pretrain --config configs/pretrain/$c.yaml
   val_moves runs/pretrain_$c/ckpt/ckpt.0001500.pt $c 101 easy,medium
 done
+# The compression learning beside the fusions (pretrain.fusion_also), against the fusions alone, both from the control
+for c in rfsg_fusion_downstream rfsg_fusion_views_more2; do
+  [ -f runs/pretrain_$c/ckpt/ckpt.0001500.pt ] || OMP_NUM_THREADS=1 $RFSG pretrain --config configs/pretrain/$c.yaml
+  val_moves runs/pretrain_$c/ckpt/ckpt.0001500.pt $c 101 easy,medium
+done
+$PY benchmarks/paired_comparison.py --seeds 101 --a "the control above (the start)=$S/rfsg_fusion_views_more" \
+  --b "+ 1,500 more, the fusions alone=$S/rfsg_fusion_views_more2" \
+  --b "+ 1,500 more, the compression learning too=$S/rfsg_fusion_downstream" \
+  --docs docs/results.md --snippet rfsg_fusion_downstream
 # PPO from the first round's agent
 for k in 200 350; do
   train_to configs/ppo/rfsg_fusion_rollouts.yaml runs/ppo/rfsg_fusion_rollouts $k
