@@ -31,6 +31,14 @@ done
 $PY benchmarks/paired_comparison.py --seeds 101,1 --a "350 updates from the first fit (shipped rfsg_ppo_64_v1)=$S/rfsg_fusion_ppo_c350" \
   --b "from the rollout fit, 200 updates=$S/rfsg_rollouts_ppo_c200" --b "from the rollout fit, 350 updates=$S/rfsg_rollouts_ppo_c350" \
   --docs docs/results.md --snippet rfsg_rollouts_ppo
+# Kickstarting from FiLM with the encoder and the switch frozen, from the first round's agent
+for k in 100 200; do
+  train_to configs/ppo/rfsg_kickstart_frozen.yaml runs/ppo/rfsg_kickstart_frozen $k
+  val_moves runs/ppo/rfsg_kickstart_frozen/ckpt/ckpt.$(printf %07d $k).pt rfsg_kick_frozen_c$k 101 easy,medium
+done
+$PY benchmarks/paired_comparison.py --seeds 101 --a "the agent fitted on its own frames (the start)=$S/rfsg_fusion_rollouts" \
+  --b "kickstarted, encoder and switch frozen, 100 updates=$S/rfsg_kick_frozen_c100" \
+  --b "kickstarted, encoder and switch frozen, 200 updates=$S/rfsg_kick_frozen_c200" --docs docs/results.md --snippet rfsg_kick_frozen
 # The first PPO run carried on (train_to resumes runs/ppo/rfsg_fusion_film)
 for k in 800 1000; do
   train_to configs/ppo/rfsg_fusion_film.yaml runs/ppo/rfsg_fusion_film $k
