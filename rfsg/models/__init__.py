@@ -38,3 +38,17 @@ def build_policy(cfg, device=None, load_node_encoder: bool = True):
     if policy.encoder.scene_graph is not None:
         policy.encoder.scene_graph.zero_output = m.graph_zero
     return policy.to(resolve_device(cfg.device) if device is None else torch.device(device))
+
+
+def submodules(policy, names, setting: str) -> list:
+    """The submodules of ``policy`` that ``names`` (dotted, e.g. ``encoder.fusions``) name, in order; a name it
+    does not have is an error that names ``setting`` and the policy's top-level modules."""
+    from rfsg.errors import ConfigError
+
+    modules = dict(policy.named_modules())
+    unknown = [n for n in names if not n or n not in modules]
+    if unknown:
+        top = sorted(n for n in modules if n and "." not in n)
+        raise ConfigError(f"{setting} names {unknown}, which this policy does not have; its modules are {top} "
+                          "and their dotted submodules (e.g. encoder.fusions, encoder.compression)")
+    return [modules[n] for n in names]

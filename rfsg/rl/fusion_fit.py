@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import torch
 
-from rfsg.errors import ConfigError
+from rfsg.models import submodules
 
 
 def normalized_mse(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
@@ -72,12 +72,8 @@ def freeze_all_but_fusions(policy, also: list[str] = ()) -> None:
     """Only ``encoder.fusions`` learn, and the submodules named in ``also`` (``pretrain.fusion_also``, e.g.
     ``encoder.compression``, which then learns to map the student's stage-4 map to the teacher's
     embedding); eval mode keeps the loaded input statistics."""
-    modules = dict(policy.named_modules())
-    unknown = [n for n in also if not n or n not in modules]
-    if unknown:
-        raise ConfigError(f"pretrain.fusion_also names {unknown}, which this policy does not have; e.g. "
-                          "encoder.compression, encoder.visual_fc")
+    learning = submodules(policy, ["encoder.fusions", *also], "pretrain.fusion_also")
     policy.requires_grad_(False)
-    for n in ("encoder.fusions", *also):
-        modules[n].requires_grad_(True)
+    for m in learning:
+        m.requires_grad_(True)
     policy.eval()

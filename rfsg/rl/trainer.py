@@ -25,6 +25,7 @@ from torch import nn
 
 from rfsg.config import Config, ConfigError, config_to_dict, resolve_device, save_config
 from rfsg.envs.task import STOP
+from rfsg.models import submodules
 from rfsg.models.fast import FastPolicy
 from rfsg.models.policy import greedy_stop_sampled_moves, move_log_probs
 from rfsg.rl import checkpoint as ckpt_io
@@ -126,15 +127,10 @@ def init_policy(policy: nn.Module, train_cfg, verbose: bool = True) -> None:
 def freeze_modules(policy: nn.Module, names: list[str]) -> list[nn.Module]:
     """``train.frozen``: the named submodules stop learning (``requires_grad`` off); -> the modules, which
     the learner keeps in eval mode while the rest trains."""
-    modules = dict(policy.named_modules())
-    unknown = [n for n in names if not n or n not in modules]
-    if unknown:
-        top = sorted(n for n in modules if n and "." not in n)
-        raise ConfigError(f"train.frozen names {unknown}, which this policy does not have; its modules are "
-                          f"{top} and their dotted submodules (e.g. encoder.fusions)")
-    for n in names:
-        modules[n].requires_grad_(False)
-    return [modules[n] for n in names]
+    frozen = submodules(policy, names, "train.frozen")
+    for m in frozen:
+        m.requires_grad_(False)
+    return frozen
 
 
 class Trainer:

@@ -35,22 +35,28 @@ def test_every_frame_belongs_to_one_episode_with_its_goal(recorded):
     assert (pairs.action == -1).all() and not pairs.visible.any()
 
 
-def test_the_first_frames_are_the_seeded_envs_first_observation(recorded):
-    """Env 0 is seeded SEED (make_vector_env): a lone env reset with it shows the same view, goal and distance."""
-    cfg, _, pairs = recorded
-    env = ImageNavEnv(config=cfg.env, seed=SEED)
+def _first_observation(cfg, seed):
+    env = ImageNavEnv(config=cfg.env, seed=seed)
     try:
-        obs, info = env.reset(seed=SEED)
-        ep = env.episode
+        obs, info = env.reset(seed=seed)
+        return obs, info, env.episode
     finally:
         env.close()
+
+
+def test_the_first_frames_are_the_seeded_envs_first_observation(recorded):
+    """Env i is seeded SEED + i (make_vector_env): a lone env reset with SEED shows episode 0's first view, goal
+    and distance; env 1's first episode (seeded SEED + 1) follows env 0's, and starts elsewhere."""
+    cfg, _, pairs = recorded
+    obs, info, ep = _first_observation(cfg, SEED)
     np.testing.assert_array_equal(pairs.obs[0], obs["rgb"])
     np.testing.assert_array_equal(pairs.goals[0], obs["imagegoal"])
     assert pairs.dist[0] == pytest.approx(info["distance_to_goal"], abs=1e-5)
     np.testing.assert_allclose(pairs.goal_pose[0], [*ep.goal_xz, ep.goal_dir], atol=1e-5)
-    # negative control: the episodes of env 1 (seeded SEED + 1) start elsewhere
-    assert not any(np.array_equal(pairs.goals[g], obs["imagegoal"]) for g in range(1, len(pairs.goals))
-                   if pairs.obs_pose[pairs.obs_start[g], 0] != pairs.obs_pose[0, 0])
+    other, _, _ = _first_observation(cfg, SEED + 1)
+    assert not np.array_equal(other["rgb"], obs["rgb"])
+    firsts = [g for g in range(len(pairs.goals)) if np.array_equal(pairs.obs[pairs.obs_start[g]], other["rgb"])]
+    assert len(firsts) == 1 and firsts[0] > 0 and np.array_equal(pairs.goals[firsts[0]], other["imagegoal"])
 
 
 def test_recording_is_reproducible_and_the_seed_matters(recorded):
