@@ -204,6 +204,9 @@ class PretrainConfig:
     """``trainable: fusion``: submodules of the policy that learn beside the fusions (e.g.
     ``[encoder.compression, encoder.visual_fc]``, the layers between the last fused map and the visual
     embedding), so that they can make up for what the fusions leave unfitted; empty: the fusions alone."""
+    fusion_switch_coef: float = 0.0
+    """``trainable: fusion``: weight of the STOP switch's own term, KL between the teacher's and the student's STOP
+    probabilities (rfsg.rl.fusion_fit.switch_kl), beside the head's normalized MSE; 0: none."""
     rollout_policy: str = ""
     """``trainable: fusion``: a checkpoint whose own training episodes (greedy STOP, sampled moves) give
     the training pairs instead of the rendered views (rfsg.rl.rollout_pairs; empty: the rendered views).
@@ -240,6 +243,9 @@ class PretrainConfig:
                               "labels or visibility, which only the fusion fit does without: set pretrain.trainable=fusion, "
                               f"visible_fraction=0 and mask_direction=false (got {self.trainable!r}, "
                               f"{self.visible_fraction}, {self.mask_direction})")
+        if self.fusion_switch_coef < 0 or (self.fusion_switch_coef and self.trainable != "fusion"):
+            raise ConfigError(f"pretrain.fusion_switch_coef ({self.fusion_switch_coef}) weights a term of the fusion fit: "
+                              f"it must be >= 0, and > 0 only with pretrain.trainable=fusion (got {self.trainable!r})")
         if self.fusion_also and self.trainable != "fusion":
             raise ConfigError(f"pretrain.fusion_also ({self.fusion_also}) trains modules beside the fusions of "
                               f"pretrain.trainable=fusion, got trainable={self.trainable!r}")

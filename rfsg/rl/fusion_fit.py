@@ -15,8 +15,10 @@ next stage sees. Each term is the mean squared error over the target's variance 
 from __future__ import annotations
 
 import torch
+import torch.nn.functional as F
 
 from rfsg.models import submodules
+from rfsg.models.supervision import STOP_SUCCESS
 
 
 def normalized_mse(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
@@ -36,7 +38,15 @@ def fused_maps(policy, obs: dict, goal_index: torch.Tensor) -> tuple[list[torch.
     return list(maps), visual
 
 
-def fusion_losses(student, teacher, obs: dict, goal_index: torch.Tensor) -> dict[str, torch.Tensor]:
+def switch_kl(student_logit: torch.Tensor, teacher_logit: torch.Tensor) -> torch.Tensor:
+    """mean KL(Bernoulli(sigmoid(teacher)) || Bernoulli(sigmoid(student))) over STOP-switch logits: 0 where they
+    agree, and unlike a squared error on the logits it weighs a frame by how much its STOP probability moves."""
+    p = torch.sigmoid(teacher_logit.float())
+    return (F.binary_cross_entropy_with_logits(student_logit.float(), p, reduction="none")
+            - F.binary_cross_entropy_with_logits(teacher_logit.float(), p, reduction="none")).mean()
+
+
+def fusion_losses(student, teacher, obs: dict, goal_index: torch.Tensor, switch_coef: float = 0.0) -> dict[str, torch.Tensor]:
     """``{"stage1".."stage4", "embedding", "supervision"}`` and the same with ``_goal``: normalized MSE of
     the student's fused maps, visual embedding and goal-relative head (whose STOP logit is the switch of
     ``model.stop_switch``) against the teacher's (the teacher without gradients), and of their goal
@@ -47,7 +57,14 @@ def fusion_losses(student, teacher, obs: dict, goal_index: torch.Tensor) -> dict
     The contrast is the part of the teacher's maps that the goal decides. It is a few percent of their
     variance, which the observation dominates: a student that ignores the goal and predicts the
     teacher's map averaged over goals has R^2 0.92 on the embedding but a STOP AUC of 0.47, against
-    the teacher's 0.95 (docs/results.md, "RFSG's fusion taught by FiLM's")."""
+    the teacher's 0.95 (docs/results.md, "RFSG's fusion taught by FiLM's").
+
+    ``switch_coef`` > 0 adds ``"switch"``: that weight x :func:`switch_kl` of the head's STOP logits (``pretrain.fusion_switch_coef``),
+    on both halves of the batch. The head's normalized MSE weighs the STOP logit as one of six outputs, and
+    every frame alike, while a wrong STOP is decided on the few frames near the threshold: at FiLM's rate of
+    firing on frames away from the goal's view, the fitted-then-PPO RFSG switch fires on 0.08 of the frames
+    at it, FiLM's on 0.19, and a head retrained on the RFSG embedding does not close that (docs/results.md,
+    "The STOP switch on the same frames")."""
     m = int(goal_index.max()) + 1
     if m < 2:
         raise ValueError("the goal contrast needs at least two goals in the batch")
@@ -59,12 +76,17 @@ def fusion_losses(student, teacher, obs: dict, goal_index: torch.Tensor) -> dict
     s_maps, s_visual = fused_maps(student, obs, both)
     n = len(goal_index)
     terms = [*((f"stage{i + 1}", s, t) for i, (s, t) in enumerate(zip(s_maps, t_maps))), ("embedding", s_visual, t_visual)]
+    s_head = None if t_head is None else student.supervision(s_visual)
     if t_head is not None:
-        terms.append(("supervision", student.supervision(s_visual), t_head))
+        terms.append(("supervision", s_head, t_head))
     losses = {}
     for name, s, t in terms:
         losses[name] = normalized_mse(s[:n], t[:n])
         losses[f"{name}_goal"] = normalized_mse(s[:n] - s[n:], t[:n] - t[n:])
+    if switch_coef > 0:
+        if t_head is None:
+            raise ValueError("pretrain.fusion_switch_coef needs the goal-relative head (model.supervision) on both models")
+        losses["switch"] = switch_coef * switch_kl(s_head[:, STOP_SUCCESS], t_head[:, STOP_SUCCESS])
     return losses
 
 

@@ -531,7 +531,8 @@ def pretrain(cfg, resume: bool = False) -> Path:
             gen = torch.Generator().manual_seed(cfg.seed * 1_000_003 + step)
             transform = lambda rgb, gen=gen: augment(rgb, gen, pc.augment_shift, pc.augment_jitter)  # noqa: E731
         if teacher is not None:
-            losses = fusion_losses(policy, teacher, *pair_inputs(train_pairs, goal_ids, rows, device, transform))
+            losses = fusion_losses(policy, teacher, *pair_inputs(train_pairs, goal_ids, rows, device, transform),
+                                   switch_coef=pc.fusion_switch_coef)
         else:
             losses = _pair_losses(policy, heads, train_pairs, goal_ids, rows, labels, actions, device, transform, pc, yaw)
         loss = sum(losses.values())

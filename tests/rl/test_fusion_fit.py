@@ -164,3 +164,48 @@ def test_fusion_also_trains_the_named_modules_beside_the_fusions_and_nothing_els
 def test_bad_fusion_also_is_named(tmp_path, extra, match):
     with pytest.raises(ConfigError, match=match):
         pretrain(load_config(None, [*TINY, *FIT, "train.init_from=x.pt", *extra, f"train.run_dir={tmp_path}"]))
+
+
+def test_switch_kl_by_hand():
+    from rfsg.rl.fusion_fit import switch_kl
+
+    teacher = torch.tensor([0.0, 0.0])  # p = 0.5
+    assert switch_kl(teacher, teacher).item() == pytest.approx(0.0, abs=1e-7)
+    # q = 0.75 on the second: KL = 0.5 ln(0.5 / 0.75) + 0.5 ln(0.5 / 0.25) = 0.5 ln(4 / 3), averaged with 0
+    student = torch.tensor([0.0, float(np.log(3.0))])
+    assert switch_kl(student, teacher).item() == pytest.approx(0.25 * np.log(4 / 3), rel=1e-5)
+    # a confident teacher: the same logit error costs more where the student crosses to the other side
+    far = torch.tensor([-6.0])
+    assert switch_kl(torch.tensor([0.0]), far).item() > 10 * switch_kl(torch.tensor([-4.0]), far).item()
+
+
+def test_the_switch_term_is_the_weighted_kl_of_both_halves_and_zero_for_a_twin(runs):
+    """pretrain.fusion_switch_coef: "switch" is the weight x switch_kl of the two heads' STOP logits over the
+    batch under its own goals and under the next goals (computed here apart), 0 for a twin of the teacher, and
+    absent at weight 0."""
+    import copy
+
+    from rfsg.models.supervision import STOP_SUCCESS
+    from rfsg.rl.fusion_fit import fused_maps, switch_kl
+
+    teacher_path, fitted_path, cfg, pairs, batches = runs
+    teacher, _ = load_policy(teacher_path, "cpu")
+    student, _ = load_policy(fitted_path, "cpu")
+    obs, goal_index = pair_inputs(pairs, *batches[0][:2], "cpu")
+    assert "switch" not in fusion_losses(student, teacher, obs, goal_index)
+    assert fusion_losses(copy.deepcopy(teacher), teacher, obs, goal_index, switch_coef=5.0)["switch"].item() == 0.0
+    both = torch.cat([goal_index, (goal_index + 1) % (int(goal_index.max()) + 1)])
+    doubled = {**obs, "rgb": torch.cat([obs["rgb"], obs["rgb"]])}
+    with torch.no_grad():
+        s = student.supervision(fused_maps(student, doubled, both)[1])[:, STOP_SUCCESS]
+        t = teacher.supervision(fused_maps(teacher, doubled, both)[1])[:, STOP_SUCCESS]
+        got = fusion_losses(student, teacher, obs, goal_index, switch_coef=7.0)["switch"]
+    assert got.item() == pytest.approx(7.0 * switch_kl(s, t).item(), rel=1e-5) and got.item() > 0
+
+
+@pytest.mark.parametrize("extra, match", [(["pretrain.fusion_switch_coef=-1"], ">= 0"),
+                                          (["pretrain.trainable=all", "pretrain.action_coef=1",
+                                            "pretrain.fusion_switch_coef=1"], "trainable=fusion")])
+def test_bad_fusion_switch_coef_is_named(tmp_path, extra, match):
+    with pytest.raises(ConfigError, match=match):
+        pretrain(load_config(None, [*TINY, *FIT, "train.init_from=x.pt", *extra, f"train.run_dir={tmp_path}"]))

@@ -1,0 +1,26 @@
+#!/bin/bash
+# Issue 23, session 18: the two PPO fine-tunes carried on.
+# - RFSG: the first RFSG PPO run (configs/ppo/rfsg_fusion_film.yaml, whose 350-update checkpoint is the shipped
+#   rfsg_ppo_64_v1) carried on to 2,000 updates, the FiLM agent's budget (1,024,000 frames).
+# - FiLM: the shipped film_ppo_64_v1 carried on for 400 updates with the imitation term halved
+#   (configs/ppo/film_ppo_il025.yaml).
+# Each checkpoint is measured on the 100 val easy + medium episodes with greedy STOP at 0.5 and sampled moves,
+# paired (benchmarks/paired_comparison.py) against the checkpoint it goes on from. Needs the runs of
+# benchmarks/rfsg_fusion_film.sh and benchmarks/rfsg_fusion_rollouts.sh. Resumable: a finished step is skipped.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source benchmarks/steps.sh
+for k in 200 400; do
+  train_to configs/ppo/film_ppo_il025.yaml runs/ppo/film_ppo_il025 $k
+  val_moves runs/ppo/film_ppo_il025/ckpt/ckpt.$(printf %07d $k).pt film_il025_c$k 101,1,2 easy,medium
+done
+$PY benchmarks/paired_comparison.py --seeds 101,1,2 --a "film_ppo_64_v1 (2,000 updates at 0.5, the start)=$S/ppo_film_v2_c2000" \
+  --b "+ 200 updates at 0.25=$S/film_il025_c200" --b "+ 400 updates at 0.25=$S/film_il025_c400" \
+  --b "+ 400 updates at 0.5 (the first run carried on)=$S/ppo_film_v2_c2400" --docs docs/results.md --snippet film_il025
+for k in 1500 2000; do
+  train_to configs/ppo/rfsg_fusion_film.yaml runs/ppo/rfsg_fusion_film $k
+  val_moves runs/ppo/rfsg_fusion_film/ckpt/ckpt.$(printf %07d $k).pt rfsg_fusion_ppo_c$k 101,1,2 easy,medium
+done
+B=(); for k in 600 1500 2000; do B+=(--b "$k updates=$S/rfsg_fusion_ppo_c$k"); done
+$PY benchmarks/paired_comparison.py --seeds 101,1,2 --a "350 updates (shipped rfsg_ppo_64_v1)=$S/rfsg_fusion_ppo_c350" "${B[@]}" \
+  --docs docs/results.md --snippet rfsg_ppo_2000

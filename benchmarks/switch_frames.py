@@ -1,0 +1,130 @@
+"""Agents' STOP switches (``model.stop_switch``) on the same frames: is one agent's switch worse, or only
+where its walk takes it?
+
+The frames are those of one agent's own *val* episodes (``--frames-of``; greedy STOP at its threshold,
+sampled moves, as evaluated; ``rfsg.rl.rollout_pairs``), each scored under its episode's goal as an
+episode's first step. Frames without the detections the scene graph reads are given none: the graph then
+holds the frame and the goal alone (F_env is about 2% of F_backbone in the shipped RFSG agent,
+``benchmarks/graph_effect.py``). The label is the view-visible STOP: within ``env.stop_label_radius`` and
+``env.stop_label_angle`` of the goal pose (``rfsg.envs.supervision``). For each switch: ROC-AUC, the share
+of label-positive frames where it fires (TP) and of negative ones (FP) at its threshold, and its TP at the
+first switch's FP rate, which compares discrimination at an equal rate of wrong STOPs per frame.
+
+usage: python benchmarks/switch_frames.py --frames-of C.pt --agent LABEL=A.pt --agent LABEL=B.pt ...
+           [--frames 8000] [--envs 4] [--seed 0] [--near 2.5] [--docs PAGE --snippet NAME]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import sys
+
+import numpy as np
+import torch
+
+from rfsg.bench.docs import labelled, write_block
+from rfsg.detect.encoder_eval import roc_auc
+from rfsg.models.supervision import STOP_SUCCESS
+from rfsg.rl.checkpoint import load_policy
+from rfsg.rl.fusion_fit import fused_maps
+from rfsg.rl.rollout_pairs import record_rollout_pairs
+from rfsg.rl.view_pairs import ViewPairs
+
+
+def frame_labels(pairs: ViewPairs, radius: float, angle_deg: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(rows, goal of each row, view-visible STOP bit) over every recorded frame; one goal per episode."""
+    rows, goals, labels = [], [], []
+    for g in range(len(pairs.goals)):
+        s = pairs.goal_scene[g]
+        r = np.arange(pairs.obs_start[s], pairs.obs_start[s + 1])
+        rows.append(r)
+        goals.append(np.full(len(r), g))
+        labels.append(pairs.labels(g, r, radius, math.radians(angle_deg))[:, STOP_SUCCESS] > 0.5)
+    return np.concatenate(rows), np.concatenate(goals), np.concatenate(labels)
+
+
+@torch.no_grad()
+def switch_margins(policy, pairs: ViewPairs, rows: np.ndarray, goals: np.ndarray, batch: int = 256) -> np.ndarray:
+    """The switch logit minus logit(threshold) of each frame under its goal: > 0 where the switch fires."""
+    offset = math.log(policy.stop_threshold / (1 - policy.stop_threshold))
+    out = []
+    for i in range(0, len(rows), batch):
+        r, g = rows[i:i + batch], goals[i:i + batch]
+        distinct, goal_index = np.unique(g, return_inverse=True)
+        obs = {"rgb": torch.from_numpy(pairs.obs[r]), "imagegoal": torch.from_numpy(pairs.goals[distinct])}
+        if policy.encoder.scene_graph is not None:
+            obs.update(detections=torch.zeros(len(r), 1, 6), num_detections=torch.zeros(len(r), 1))
+        _, visual = fused_maps(policy, obs, torch.from_numpy(goal_index))
+        out.append(policy.supervision(visual.float())[:, STOP_SUCCESS].float().numpy() - offset)
+    return np.concatenate(out)
+
+
+def rates(margin: np.ndarray, label: np.ndarray) -> tuple[float, float]:
+    """(TP, FP): the share of positive and of negative frames where the switch fires."""
+    fires = margin > 0
+    return float(fires[label].mean()), float(fires[~label].mean())
+
+
+def tp_at_fp(margin: np.ndarray, label: np.ndarray, fp: float) -> float:
+    """The TP of the switch with its threshold moved to fire on ``round(fp * negatives)`` negatives: the cut is
+    the next negative down, so that at its own FP rate a switch scores at least its own TP."""
+    negatives = np.sort(margin[~label])[::-1]
+    k = min(int(round(fp * len(negatives))), len(negatives) - 1)
+    return float((margin[label] > negatives[k]).mean())
+
+
+def figures_of(margin: np.ndarray, label: np.ndarray, reference_fp: float | None) -> dict:
+    """ROC-AUC, TP and FP at the threshold, and TP at ``reference_fp`` (None: at its own FP)."""
+    tp, fp = rates(margin, label)
+    return {"auc": roc_auc(margin[label], margin[~label]), "tp": tp, "fp": fp,
+            "tp_at_reference_fp": tp_at_fp(margin, label, fp if reference_fp is None else reference_fp)}
+
+
+def table(rows: list[tuple[str, dict]], frames: int, positives: int, episodes: int, source: str) -> str:
+    lines = [f"Switches on {frames:,} frames ({positives} at the goal's view) of {episodes} val episodes of {source}, "
+             f"each under its episode's goal (written by benchmarks/switch_frames.py)", "",
+             f"| switch | ROC-AUC | TP at its threshold | FP at its threshold | TP at {rows[0][0]}'s FP rate |",
+             "|---|---|---|---|---|"]
+    for label, f in rows:
+        lines.append(f"| {label} | {f['auc']:.3f} | {f['tp']:.3f} | {f['fp']:.4f} | {f['tp_at_reference_fp']:.3f} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--frames-of", required=True, help="the checkpoint whose val episodes give the frames")
+    p.add_argument("--agent", action="append", required=True,
+                   help="LABEL=CHECKPOINT (repeatable); the first is the reference of the last column")
+    p.add_argument("--frames", type=int, default=8000)
+    p.add_argument("--envs", type=int, default=4)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--near", type=float, default=math.inf,
+                   help="score only frames within this geodesic distance (m) of the goal, where STOP is decided")
+    p.add_argument("--docs")
+    p.add_argument("--snippet")
+    args = p.parse_args(argv)
+    torch.set_num_threads(1)
+    source, cfg = load_policy(args.frames_of, "cpu")
+    env = dataclasses.replace(cfg.env, split="val")
+    pairs = record_rollout_pairs(source, env, args.frames, args.envs, args.seed, "cpu", cfg.pretrain.max_distance)
+    rows, goals, label = frame_labels(pairs, env.stop_label_radius, env.stop_label_angle)
+    keep = np.concatenate([pairs.distances(g) for g in range(len(pairs.goals))]) < args.near
+    rows, goals, label = rows[keep], goals[keep], label[keep]
+    if label.all() or not label.any():
+        raise SystemExit(f"{len(rows)} frames, {int(label.sum())} at the goal's view: record more (--frames)")
+    figures = []
+    for spec in args.agent:
+        name, path = labelled(spec, "CHECKPOINT")
+        margin = switch_margins(load_policy(path, "cpu")[0], pairs, rows, goals)
+        figures.append((name, figures_of(margin, label, figures[0][1]["fp"] if figures else None)))
+    text = table(figures, len(rows), int(label.sum()), len(pairs.goals), args.frames_of)
+    print(text)
+    if args.docs:
+        write_block(args.docs, f"<!-- switch_frames:{args.snippet} -->\n", "<!-- /switch_frames -->", text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,54 @@
+"""benchmarks/switch_frames.py: STOP switches compared on the same frames of an agent's own val episodes."""
+
+import importlib.util
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rfsg.rl.checkpoint import load_policy
+from rfsg.rl.rollout_pairs import record_rollout_pairs
+
+ROOT = Path(__file__).parents[2]
+FILM = ROOT / "rfsg/data/checkpoints/film_ppo_64_v1.pt"
+spec = importlib.util.spec_from_file_location("switch_frames", ROOT / "benchmarks" / "switch_frames.py")
+bench = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(bench)
+
+
+def test_rates_and_tp_at_fp_by_hand():
+    margin = np.array([2.0, 0.5, -1.0, -0.2, 0.3, -3.0, -4.0, -5.0])
+    label = np.array([True, True, True, False, False, False, False, False])
+    assert bench.rates(margin, label) == (pytest.approx(2 / 3), pytest.approx(1 / 5))
+    # at FP 0 the cut is the highest negative (0.3): only 2.0 and 0.5 lie above it; at 1/5, the next one
+    # down (-0.2), and -1.0 still lies below it; at 2/5, -3.0, and all three positives lie above it
+    assert bench.tp_at_fp(margin, label, 0.0) == pytest.approx(2 / 3)
+    assert bench.tp_at_fp(margin, label, 0.2) == pytest.approx(2 / 3)
+    assert bench.tp_at_fp(margin, label, 0.4) == pytest.approx(1.0)
+    f = bench.figures_of(margin, label, None)
+    assert f["tp_at_reference_fp"] == pytest.approx(f["tp"])  # at its own FP rate, its own TP here
+    assert f["auc"] == pytest.approx(13 / 15)  # 15 (positive, negative) pairs, 2 ranked wrong: -1.0 < -0.2, 0.3
+
+
+@pytest.fixture(scope="module")
+def frames():
+    policy, cfg = load_policy(FILM, "cpu")
+    import dataclasses
+    env = dataclasses.replace(cfg.env, split="val")
+    pairs = record_rollout_pairs(policy, env, 1500, 2, 0, "cpu", cfg.pretrain.max_distance)
+    return policy, pairs, env
+
+
+def test_the_shipped_switch_fires_at_the_goals_view_and_reads_the_goal(frames):
+    """On the FiLM agent's own val frames its switch tells the goal's view apart (measured AUC 0.96 on these
+    1,500 frames, 43 at the goal's view); the same frames under another episode's goal (the control) 0.37."""
+    policy, pairs, env = frames
+    rows, goals, label = bench.frame_labels(pairs, env.stop_label_radius, env.stop_label_angle)
+    assert len(rows) == len(pairs.obs) and 0 < label.sum() < len(label)
+    d = np.concatenate([pairs.distances(g) for g in range(len(pairs.goals))])
+    assert (d[label] < env.stop_label_radius).all()
+    own = bench.figures_of(bench.switch_margins(policy, pairs, rows, goals), label, None)
+    swapped = bench.figures_of(bench.switch_margins(policy, pairs, rows, (goals + 1) % len(pairs.goals)), label, None)
+    assert own["auc"] > 0.85 and own["auc"] > swapped["auc"] + 0.2, (own, swapped)
+    assert own["fp"] < 0.05
