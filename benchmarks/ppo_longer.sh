@@ -10,12 +10,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source benchmarks/steps.sh
-for k in 200 400; do
-  train_to configs/ppo/film_ppo_il025.yaml runs/ppo/film_ppo_il025 $k
-  val_moves runs/ppo/film_ppo_il025/ckpt/ckpt.$(printf %07d $k).pt film_il025_c$k 101,1,2 easy,medium
-done
+train_to configs/ppo/film_ppo_il025.yaml runs/ppo/film_ppo_il025 400
+val_moves runs/ppo/film_ppo_il025/ckpt/ckpt.0000400.pt film_il025_c400 101,1,2 easy,medium
 $PY benchmarks/paired_comparison.py --seeds 101,1,2 --a "film_ppo_64_v1 (2,000 updates at 0.5, the start)=$S/ppo_film_v2_c2000" \
-  --b "+ 200 updates at 0.25=$S/film_il025_c200" --b "+ 400 updates at 0.25=$S/film_il025_c400" \
+  --b "+ 400 updates at 0.25=$S/film_il025_c400" \
   --b "+ 400 updates at 0.5 (the first run carried on)=$S/ppo_film_v2_c2400" --docs docs/results.md --snippet film_il025
 for k in 1500 2000; do
   train_to configs/ppo/rfsg_fusion_film.yaml runs/ppo/rfsg_fusion_film $k
@@ -24,3 +22,18 @@ done
 B=(); for k in 600 1500 2000; do B+=(--b "$k updates=$S/rfsg_fusion_ppo_c$k"); done
 $PY benchmarks/paired_comparison.py --seeds 101,1,2 --a "350 updates (shipped rfsg_ppo_64_v1)=$S/rfsg_fusion_ppo_c350" "${B[@]}" \
   --docs docs/results.md --snippet rfsg_ppo_2000
+# The highest val SR over three seeds when it was measured (1,500 updates; within noise of 350), fp16 as a shipped
+# file would be, on val, test and test_unseen once, beside the shipped rfsg_ppo_64_v1 and FiLM
+N=rfsg_fusion_ppo_c1500; C=runs/ship/$N.pt; E=docs/data/eval
+[ -f $C ] || $RFSG snapshot runs/ppo/rfsg_fusion_film/ckpt/ckpt.0001500.pt --out $C --set model.stop_threshold=0.5
+for s in val test test_unseen; do
+  [ -f $E/${N}_moves.$s.json ] || OMP_NUM_THREADS=1 $RFSG eval --checkpoint $C --split $s --num-envs 1 --sample-moves \
+    --out runs/ship/$N/$s --json $E/${N}_moves.$s.json
+done
+rows=(); for s in val test test_unseen; do
+  rows+=(--row "rfsg_ppo_64_v1 (350 updates) $s=$E/rfsg_ppo_64_v1_moves.$s.json" --row "1,500 updates $s=$E/${N}_moves.$s.json"
+         --row "film_ppo_64_v1 $s=$E/film_ppo_64_v1_moves.$s.json")
+done
+$PY benchmarks/results_table.py --docs docs/results.md --snippet rfsg_ppo_c1500 "${rows[@]}"
+# The run's last checkpoint, weights only, as the committed continuation point
+$RFSG snapshot runs/ppo/rfsg_fusion_film/ckpt/ckpt.0002000.pt --out rfsg/data/checkpoints/wip/rfsg_fusion_ppo_wip.pt --set model.stop_threshold=0.5

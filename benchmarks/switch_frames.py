@@ -10,13 +10,19 @@ holds the frame and the goal alone (F_env is about 2% of F_backbone in the shipp
 of label-positive frames where it fires (TP) and of negative ones (FP) at its threshold, and its TP at the
 first switch's FP rate, which compares discrimination at an equal rate of wrong STOPs per frame.
 
+``--refit-on CACHE`` adds, for each agent, its switch head refitted (from its weights, the rest frozen) to
+the STOP label on the frames of a cache of training-episode frames (``pretrain.rollout_policy``'s
+``rollouts_*.npz``): if the refitted head does no better at the reference's FP rate, the embedding it reads,
+not the head, is what limits the switch.
+
 usage: python benchmarks/switch_frames.py --frames-of C.pt --agent LABEL=A.pt --agent LABEL=B.pt ...
-           [--frames 8000] [--envs 4] [--seed 0] [--near 2.5] [--docs PAGE --snippet NAME]
+           [--frames 8000] [--envs 4] [--seed 0] [--near 2.5] [--refit-on CACHE.npz] [--docs PAGE --snippet NAME]
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
 import dataclasses
 import math
 import sys
@@ -46,9 +52,8 @@ def frame_labels(pairs: ViewPairs, radius: float, angle_deg: float) -> tuple[np.
 
 
 @torch.no_grad()
-def switch_margins(policy, pairs: ViewPairs, rows: np.ndarray, goals: np.ndarray, batch: int = 256) -> np.ndarray:
-    """The switch logit minus logit(threshold) of each frame under its goal: > 0 where the switch fires."""
-    offset = math.log(policy.stop_threshold / (1 - policy.stop_threshold))
+def embeddings(policy, pairs: ViewPairs, rows: np.ndarray, goals: np.ndarray, batch: int = 256) -> torch.Tensor:
+    """The visual embedding (what the switch head reads) of each frame under its goal, as an episode's first step."""
     out = []
     for i in range(0, len(rows), batch):
         r, g = rows[i:i + batch], goals[i:i + batch]
@@ -56,9 +61,34 @@ def switch_margins(policy, pairs: ViewPairs, rows: np.ndarray, goals: np.ndarray
         obs = {"rgb": torch.from_numpy(pairs.obs[r]), "imagegoal": torch.from_numpy(pairs.goals[distinct])}
         if policy.encoder.scene_graph is not None:
             obs.update(detections=torch.zeros(len(r), 1, 6), num_detections=torch.zeros(len(r), 1))
-        _, visual = fused_maps(policy, obs, torch.from_numpy(goal_index))
-        out.append(policy.supervision(visual.float())[:, STOP_SUCCESS].float().numpy() - offset)
-    return np.concatenate(out)
+        out.append(fused_maps(policy, obs, torch.from_numpy(goal_index))[1].float())
+    return torch.cat(out)
+
+
+@torch.no_grad()
+def margins_of(policy, head, visual: torch.Tensor) -> np.ndarray:
+    """The switch logit of ``head`` minus logit(``policy.stop_threshold``): > 0 where the switch fires."""
+    offset = math.log(policy.stop_threshold / (1 - policy.stop_threshold))
+    return head(visual)[:, STOP_SUCCESS].float().numpy() - offset
+
+
+def switch_margins(policy, pairs: ViewPairs, rows: np.ndarray, goals: np.ndarray) -> np.ndarray:
+    """The switch's margin (:func:`margins_of`) on each frame under its goal."""
+    return margins_of(policy, policy.supervision, embeddings(policy, pairs, rows, goals))
+
+
+def refit_head(head, visual: torch.Tensor, label: np.ndarray, steps: int = 4000, seed: int = 0):
+    """A copy of ``head`` trained on its STOP output alone (BCE on the STOP bit, Adam 1e-3, 512 frames a step)."""
+    head = copy.deepcopy(head).float().train().requires_grad_(True)
+    optimizer = torch.optim.Adam(head.parameters(), 1e-3)
+    target, rng = torch.as_tensor(label, dtype=torch.float32), np.random.default_rng(seed)
+    for _ in range(steps):
+        b = torch.from_numpy(rng.choice(len(visual), 512))
+        loss = torch.nn.functional.binary_cross_entropy_with_logits(head(visual[b])[:, STOP_SUCCESS], target[b])
+        optimizer.zero_grad()
+        loss.backward()
+        optimizer.step()
+    return head.eval()
 
 
 def rates(margin: np.ndarray, label: np.ndarray) -> tuple[float, float]:
@@ -102,6 +132,7 @@ def main(argv=None) -> int:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--near", type=float, default=math.inf,
                    help="score only frames within this geodesic distance (m) of the goal, where STOP is decided")
+    p.add_argument("--refit-on", help="a rollouts_*.npz cache of training-episode frames to refit each head on")
     p.add_argument("--docs")
     p.add_argument("--snippet")
     args = p.parse_args(argv)
@@ -114,11 +145,25 @@ def main(argv=None) -> int:
     rows, goals, label = rows[keep], goals[keep], label[keep]
     if label.all() or not label.any():
         raise SystemExit(f"{len(rows)} frames, {int(label.sum())} at the goal's view: record more (--frames)")
+    refit = None
+    if args.refit_on:
+        train = ViewPairs.load(args.refit_on)
+        refit = frame_labels(train, env.stop_label_radius, env.stop_label_angle)
+        # the frames within 2.5 m, where STOP is decided, and a tenth of the others
+        d = np.concatenate([train.distances(g) for g in range(len(train.goals))])
+        keep_train = (d < 2.5) | (np.random.default_rng(args.seed).random(len(d)) < 0.1)
+        refit = tuple(a[keep_train] for a in refit)
     figures = []
     for spec in args.agent:
         name, path = labelled(spec, "CHECKPOINT")
-        margin = switch_margins(load_policy(path, "cpu")[0], pairs, rows, goals)
-        figures.append((name, figures_of(margin, label, figures[0][1]["fp"] if figures else None)))
+        policy = load_policy(path, "cpu")[0]
+        visual = embeddings(policy, pairs, rows, goals)
+        heads = [(name, policy.supervision)]
+        if refit is not None:
+            heads.append((f"{name}, head refitted", refit_head(policy.supervision, embeddings(policy, train, *refit[:2]), refit[2])))
+        for label_, head in heads:
+            margin = margins_of(policy, head, visual)
+            figures.append((label_, figures_of(margin, label, figures[0][1]["fp"] if figures else None)))
     text = table(figures, len(rows), int(label.sum()), len(pairs.goals), args.frames_of)
     print(text)
     if args.docs:

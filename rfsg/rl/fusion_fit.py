@@ -61,10 +61,9 @@ def fusion_losses(student, teacher, obs: dict, goal_index: torch.Tensor, switch_
 
     ``switch_coef`` > 0 adds ``"switch"``: that weight x :func:`switch_kl` of the head's STOP logits (``pretrain.fusion_switch_coef``),
     on both halves of the batch. The head's normalized MSE weighs the STOP logit as one of six outputs, and
-    every frame alike, while a wrong STOP is decided on the few frames near the threshold: at FiLM's rate of
-    firing on frames away from the goal's view, the fitted-then-PPO RFSG switch fires on 0.08 of the frames
-    at it, FiLM's on 0.19, and a head retrained on the RFSG embedding does not close that (docs/results.md,
-    "The STOP switch on the same frames")."""
+    every frame alike, while a wrong STOP is decided on the few frames near the threshold (on the FiLM
+    agent's val frames, at FiLM's rate of firing away from the goal's view, the fitted RFSG switch fires on
+    0.12 of the frames at it, FiLM's on 0.19; docs/results.md, "The STOP switch on the same frames")."""
     m = int(goal_index.max()) + 1
     if m < 2:
         raise ValueError("the goal contrast needs at least two goals in the batch")

@@ -52,3 +52,20 @@ def test_the_shipped_switch_fires_at_the_goals_view_and_reads_the_goal(frames):
     swapped = bench.figures_of(bench.switch_margins(policy, pairs, rows, (goals + 1) % len(pairs.goals)), label, None)
     assert own["auc"] > 0.85 and own["auc"] > swapped["auc"] + 0.2, (own, swapped)
     assert own["fp"] < 0.05
+
+
+def test_refit_head_fits_the_label_and_starts_from_the_head(frames):
+    """refit_head trains a copy: the original is untouched, and on the frames it was refitted on the copy's
+    STOP output fits the label at least as well as the original (BCE)."""
+    import torch
+
+    policy, pairs, env = frames
+    rows, goals, label = bench.frame_labels(pairs, env.stop_label_radius, env.stop_label_angle)
+    visual = bench.embeddings(policy, pairs, rows, goals)
+    before = {k: v.clone() for k, v in policy.supervision.state_dict().items()}
+    head = bench.refit_head(policy.supervision, visual, label, steps=200)
+    assert all(torch.equal(v, policy.supervision.state_dict()[k]) for k, v in before.items())
+    bce = lambda h: torch.nn.functional.binary_cross_entropy_with_logits(  # noqa: E731
+        h(visual)[:, bench.STOP_SUCCESS], torch.as_tensor(label, dtype=torch.float32)).item()
+    with torch.no_grad():
+        assert bce(head) < bce(policy.supervision.float()), (bce(head), bce(policy.supervision))
