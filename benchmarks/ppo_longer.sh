@@ -19,6 +19,12 @@ for k in 1500 2000; do
   train_to configs/ppo/rfsg_fusion_film.yaml runs/ppo/rfsg_fusion_film $k
   val_moves runs/ppo/rfsg_fusion_film/ckpt/ckpt.$(printf %07d $k).pt rfsg_fusion_ppo_c$k 101,1,2 easy,medium
 done
+[ -f docs/data/ppo/rfsg_fusion_film_2000/metrics.jsonl ] || { mkdir -p docs/data/ppo/rfsg_fusion_film_2000 && $PY -c "
+import json
+rows = {json.loads(l)['update']: l for l in open('runs/ppo/rfsg_fusion_film/metrics.jsonl')}
+open('docs/data/ppo/rfsg_fusion_film_2000/metrics.jsonl', 'w').writelines(rows[k] for k in sorted(rows))"; }
+$PY benchmarks/train_curve.py --run "RFSG from the fitted fusions, to 2,000 updates=docs/data/ppo/rfsg_fusion_film_2000" --block 250 \
+  --docs docs/results.md --snippet rfsg_ppo_2000
 B=(); for k in 600 1500 2000; do B+=(--b "$k updates=$S/rfsg_fusion_ppo_c$k"); done
 $PY benchmarks/paired_comparison.py --seeds 101,1,2 --a "350 updates (shipped rfsg_ppo_64_v1)=$S/rfsg_fusion_ppo_c350" "${B[@]}" \
   --docs docs/results.md --snippet rfsg_ppo_2000
@@ -35,5 +41,5 @@ rows=(); for s in val test test_unseen; do
          --row "film_ppo_64_v1 $s=$E/film_ppo_64_v1_moves.$s.json")
 done
 $PY benchmarks/results_table.py --docs docs/results.md --snippet rfsg_ppo_c1500 "${rows[@]}"
-# The run's last checkpoint, weights only, as the committed continuation point
-$RFSG snapshot runs/ppo/rfsg_fusion_film/ckpt/ckpt.0002000.pt --out rfsg/data/checkpoints/wip/rfsg_fusion_ppo_wip.pt --set model.stop_threshold=0.5
+# The 1,500-update checkpoint (the best on val), weights only, as the committed continuation point
+$RFSG snapshot runs/ppo/rfsg_fusion_film/ckpt/ckpt.0001500.pt --out rfsg/data/checkpoints/wip/rfsg_fusion_ppo_wip.pt --set model.stop_threshold=0.5
