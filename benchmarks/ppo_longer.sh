@@ -28,6 +28,9 @@ $PY benchmarks/train_curve.py --run "RFSG from the fitted fusions, to 2,000 upda
 B=(); for k in 600 1500 2000; do B+=(--b "$k updates=$S/rfsg_fusion_ppo_c$k"); done
 $PY benchmarks/paired_comparison.py --seeds 101,1,2 --a "350 updates (shipped rfsg_ppo_64_v1)=$S/rfsg_fusion_ppo_c350" "${B[@]}" \
   --docs docs/results.md --snippet rfsg_ppo_2000
+$PY benchmarks/paired_comparison.py --seeds 101,1,2 --a "1,500 updates=$S/rfsg_fusion_ppo_c1500" \
+  --b "2,000 updates=$S/rfsg_fusion_ppo_c2000" --b "FiLM film_ppo_64_v1 (2,000 updates, fp32)=$S/ppo_film_v2_c2000" \
+  --docs docs/results.md --snippet rfsg_ppo_1500
 # The highest val SR over three seeds when it was measured (1,500 updates; within noise of 350), fp16 as a shipped
 # file would be, on val, test and test_unseen once, beside the shipped rfsg_ppo_64_v1 and FiLM
 N=rfsg_fusion_ppo_c1500; C=runs/ship/$N.pt; E=docs/data/eval
