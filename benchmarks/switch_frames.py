@@ -72,11 +72,6 @@ def margins_of(policy, head, visual: torch.Tensor) -> np.ndarray:
     return head(visual)[:, STOP_SUCCESS].float().numpy() - offset
 
 
-def switch_margins(policy, pairs: ViewPairs, rows: np.ndarray, goals: np.ndarray) -> np.ndarray:
-    """The switch's margin (:func:`margins_of`) on each frame under its goal."""
-    return margins_of(policy, policy.supervision, embeddings(policy, pairs, rows, goals))
-
-
 def refit_head(head, visual: torch.Tensor, label: np.ndarray, steps: int = 4000, seed: int = 0):
     """A copy of ``head`` trained on its STOP output alone (BCE on the STOP bit, Adam 1e-3, 512 frames a step)."""
     head = copy.deepcopy(head).float().train().requires_grad_(True)

@@ -48,8 +48,11 @@ def test_the_shipped_switch_fires_at_the_goals_view_and_reads_the_goal(frames):
     assert len(rows) == len(pairs.obs) and 0 < label.sum() < len(label)
     d = np.concatenate([pairs.distances(g) for g in range(len(pairs.goals))])
     assert (d[label] < env.stop_label_radius).all()
-    own = bench.figures_of(bench.switch_margins(policy, pairs, rows, goals), label, None)
-    swapped = bench.figures_of(bench.switch_margins(policy, pairs, rows, (goals + 1) % len(pairs.goals)), label, None)
+    def margins(goal_of_row):
+        return bench.margins_of(policy, policy.supervision, bench.embeddings(policy, pairs, rows, goal_of_row))
+
+    own = bench.figures_of(margins(goals), label, None)
+    swapped = bench.figures_of(margins((goals + 1) % len(pairs.goals)), label, None)
     assert own["auc"] > 0.85 and own["auc"] > swapped["auc"] + 0.2, (own, swapped)
     assert own["fp"] < 0.05
 
