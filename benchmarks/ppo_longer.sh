@@ -3,7 +3,7 @@
 # - RFSG: the first RFSG PPO run (configs/ppo/rfsg_fusion_film.yaml, whose 350-update checkpoint is the shipped
 #   rfsg_ppo_64_v1) carried on to 2,000 updates, the FiLM agent's budget (1,024,000 frames).
 # - FiLM: the shipped film_ppo_64_v1 carried on for 400 updates with the imitation term halved
-#   (configs/ppo/film_ppo_il025.yaml).
+#   (configs/ppo/film_ppo_il025.yaml), and with the learning rate decayed to 0 (film_ppo_lr_decay.yaml).
 # Each checkpoint is measured on the 100 val easy + medium episodes with greedy STOP at 0.5 and sampled moves,
 # paired (benchmarks/paired_comparison.py) against the checkpoint it goes on from. Needs the runs of
 # benchmarks/rfsg_fusion_film.sh and benchmarks/rfsg_fusion_rollouts.sh. Resumable: a finished step is skipped.
@@ -15,6 +15,11 @@ val_moves runs/ppo/film_ppo_il025/ckpt/ckpt.0000400.pt film_il025_c400 101,1,2 e
 $PY benchmarks/paired_comparison.py --seeds 101,1,2 --a "film_ppo_64_v1 (2,000 updates at 0.5, the start)=$S/ppo_film_v2_c2000" \
   --b "+ 400 updates at 0.25=$S/film_il025_c400" \
   --b "+ 400 updates at 0.5 (the first run carried on)=$S/ppo_film_v2_c2400" --docs docs/results.md --snippet film_il025
+train_to configs/ppo/film_ppo_lr_decay.yaml runs/ppo/film_ppo_lr_decay 400
+val_moves runs/ppo/film_ppo_lr_decay/ckpt/ckpt.0000400.pt film_lr_decay_c400 101,1,2 easy,medium
+$PY benchmarks/paired_comparison.py --seeds 101,1,2 --a "film_ppo_64_v1 (2,000 updates, the start)=$S/ppo_film_v2_c2000" \
+  --b "+ 400 updates, learning rate decayed to 0=$S/film_lr_decay_c400" \
+  --b "+ 400 updates at the constant rate (the first run carried on)=$S/ppo_film_v2_c2400" --docs docs/results.md --snippet film_lr_decay
 for k in 1500 2000; do
   train_to configs/ppo/rfsg_fusion_film.yaml runs/ppo/rfsg_fusion_film $k
   val_moves runs/ppo/rfsg_fusion_film/ckpt/ckpt.$(printf %07d $k).pt rfsg_fusion_ppo_c$k 101,1,2 easy,medium
