@@ -14,7 +14,6 @@ usage: python benchmarks/fusion_fit_frames.py --teacher T.pt --frames-of C.pt --
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 
 import numpy as np
@@ -23,7 +22,7 @@ import torch
 from rfsg.bench.docs import labelled, write_block
 from rfsg.rl.checkpoint import load_policy
 from rfsg.rl.pretrain import fusion_r2, sample_batch
-from rfsg.rl.rollout_pairs import record_rollout_pairs
+from rfsg.rl.rollout_pairs import record_checkpoint_pairs
 
 TERMS = ("stage4", "embedding", "supervision")
 NAMES = {"stage4": "stage 4", "embedding": "embedding", "supervision": "goal-relative head"}
@@ -53,12 +52,10 @@ def main(argv=None) -> int:
     p.add_argument("--snippet")
     args = p.parse_args(argv)
     torch.set_num_threads(1)
-    source, cfg = load_policy(args.frames_of, "cpu")
-    env = dataclasses.replace(cfg.env, split="val")
+    pairs, _, cfg = record_checkpoint_pairs(args.frames_of, "val", args.frames, args.envs, args.seed)
     pc = cfg.pretrain
-    pairs = record_rollout_pairs(source, env, args.frames, args.envs, args.seed, "cpu", pc.max_distance)
     rng = np.random.default_rng(args.seed)
-    batches = [sample_batch(pairs, rng, pc.batch_goals, pc.obs_per_goal, pc.stop_fraction, env.stop_label_radius,
+    batches = [sample_batch(pairs, rng, pc.batch_goals, pc.obs_per_goal, pc.stop_fraction, cfg.env.stop_label_radius,
                             pc.max_distance) for _ in range(args.batches)]
     teacher, _ = load_policy(args.teacher, "cpu")
     rows = []

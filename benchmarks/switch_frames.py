@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import copy
-import dataclasses
 import math
 import sys
 
@@ -35,20 +34,24 @@ from rfsg.detect.encoder_eval import roc_auc
 from rfsg.models.supervision import STOP_SUCCESS
 from rfsg.rl.checkpoint import load_policy
 from rfsg.rl.fusion_fit import fused_maps
-from rfsg.rl.rollout_pairs import record_rollout_pairs
+from rfsg.rl.rollout_pairs import record_checkpoint_pairs
 from rfsg.rl.view_pairs import ViewPairs
 
 
-def frame_labels(pairs: ViewPairs, radius: float, angle_deg: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(rows, goal of each row, view-visible STOP bit) over every recorded frame; one goal per episode."""
-    rows, goals, labels = [], [], []
+def frame_labels(pairs: ViewPairs, radius: float, angle_deg: float, near: float = math.inf):
+    """(rows, goal of each row, view-visible STOP bit, geodesic distance) of the recorded frames closer than
+    ``near`` (m) to their goal; one goal per episode."""
+    rows, goals, labels, dist = [], [], [], []
     for g in range(len(pairs.goals)):
         s = pairs.goal_scene[g]
         r = np.arange(pairs.obs_start[s], pairs.obs_start[s + 1])
         rows.append(r)
         goals.append(np.full(len(r), g))
         labels.append(pairs.labels(g, r, radius, math.radians(angle_deg))[:, STOP_SUCCESS] > 0.5)
-    return np.concatenate(rows), np.concatenate(goals), np.concatenate(labels)
+        dist.append(pairs.distances(g))
+    rows, goals, labels, dist = (np.concatenate(a) for a in (rows, goals, labels, dist))
+    keep = dist < near
+    return rows[keep], goals[keep], labels[keep], dist[keep]
 
 
 @torch.no_grad()
@@ -132,30 +135,26 @@ def main(argv=None) -> int:
     p.add_argument("--snippet")
     args = p.parse_args(argv)
     torch.set_num_threads(1)
-    source, cfg = load_policy(args.frames_of, "cpu")
-    env = dataclasses.replace(cfg.env, split="val")
-    pairs = record_rollout_pairs(source, env, args.frames, args.envs, args.seed, "cpu", cfg.pretrain.max_distance)
-    rows, goals, label = frame_labels(pairs, env.stop_label_radius, env.stop_label_angle)
-    keep = np.concatenate([pairs.distances(g) for g in range(len(pairs.goals))]) < args.near
-    rows, goals, label = rows[keep], goals[keep], label[keep]
+    pairs, _, cfg = record_checkpoint_pairs(args.frames_of, "val", args.frames, args.envs, args.seed)
+    env = cfg.env
+    rows, goals, label, _ = frame_labels(pairs, env.stop_label_radius, env.stop_label_angle, args.near)
     if label.all() or not label.any():
         raise SystemExit(f"{len(rows)} frames, {int(label.sum())} at the goal's view: record more (--frames)")
-    refit = None
     if args.refit_on:
         train = ViewPairs.load(args.refit_on)
-        refit = frame_labels(train, env.stop_label_radius, env.stop_label_angle)
+        t_rows, t_goals, t_label, t_dist = frame_labels(train, env.stop_label_radius, env.stop_label_angle)
         # the frames within 2.5 m, where STOP is decided, and a tenth of the others
-        d = np.concatenate([train.distances(g) for g in range(len(train.goals))])
-        keep_train = (d < 2.5) | (np.random.default_rng(args.seed).random(len(d)) < 0.1)
-        refit = tuple(a[keep_train] for a in refit)
+        t_keep = (t_dist < 2.5) | (np.random.default_rng(args.seed).random(len(t_dist)) < 0.1)
+        t_rows, t_goals, t_label = t_rows[t_keep], t_goals[t_keep], t_label[t_keep]
     figures = []
     for spec in args.agent:
         name, path = labelled(spec, "CHECKPOINT")
         policy = load_policy(path, "cpu")[0]
         visual = embeddings(policy, pairs, rows, goals)
         heads = [(name, policy.supervision)]
-        if refit is not None:
-            heads.append((f"{name}, head refitted", refit_head(policy.supervision, embeddings(policy, train, *refit[:2]), refit[2])))
+        if args.refit_on:
+            refitted = refit_head(policy.supervision, embeddings(policy, train, t_rows, t_goals), t_label)
+            heads.append((f"{name}, head refitted", refitted))
         for label_, head in heads:
             margin = margins_of(policy, head, visual)
             figures.append((label_, figures_of(margin, label, figures[0][1]["fp"] if figures else None)))

@@ -75,8 +75,8 @@ def fusion_losses(student, teacher, obs: dict, goal_index: torch.Tensor, switch_
     s_maps, s_visual = fused_maps(student, obs, both)
     n = len(goal_index)
     terms = [*((f"stage{i + 1}", s, t) for i, (s, t) in enumerate(zip(s_maps, t_maps))), ("embedding", s_visual, t_visual)]
-    s_head = None if t_head is None else student.supervision(s_visual)
     if t_head is not None:
+        s_head = student.supervision(s_visual)
         terms.append(("supervision", s_head, t_head))
     losses = {}
     for name, s, t in terms:

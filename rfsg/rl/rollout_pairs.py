@@ -98,6 +98,20 @@ def _as_view_pairs(episodes: list[_Episode], resolution: int) -> ViewPairs:
         obs_depth=np.zeros((n, cells, cells), np.float16))
 
 
+def record_checkpoint_pairs(path, split: str, frames: int, num_envs: int, seed: int):
+    """:func:`record_rollout_pairs` of the checkpoint at ``path`` on ``split``, under the episode rule and the
+    ``pretrain.max_distance`` of its own config, on the CPU -> (pairs, policy, its config with ``env.split``
+    set). What the benchmarks that measure an agent on its own episodes' frames record."""
+    import dataclasses
+
+    from rfsg.rl.checkpoint import load_policy
+
+    policy, cfg = load_policy(path, "cpu")
+    cfg = dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, split=split))
+    pairs = record_rollout_pairs(policy, cfg.env, frames, num_envs, seed, "cpu", cfg.pretrain.max_distance)
+    return pairs, policy, cfg
+
+
 def rollout_pairs(cfg, cache) -> ViewPairs:
     """The rollout pairs of ``cfg.pretrain.rollout_policy``, from the cache file in ``cache`` named by the
     checkpoint's bytes and everything else that changes them, else recorded now."""

@@ -1,14 +1,12 @@
 """benchmarks/switch_frames.py: STOP switches compared on the same frames of an agent's own val episodes."""
 
 import importlib.util
-import math
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from rfsg.rl.checkpoint import load_policy
-from rfsg.rl.rollout_pairs import record_rollout_pairs
+from rfsg.rl.rollout_pairs import record_checkpoint_pairs
 
 ROOT = Path(__file__).parents[2]
 FILM = ROOT / "rfsg/data/checkpoints/film_ppo_64_v1.pt"
@@ -33,21 +31,20 @@ def test_rates_and_tp_at_fp_by_hand():
 
 @pytest.fixture(scope="module")
 def frames():
-    policy, cfg = load_policy(FILM, "cpu")
-    import dataclasses
-    env = dataclasses.replace(cfg.env, split="val")
-    pairs = record_rollout_pairs(policy, env, 1500, 2, 0, "cpu", cfg.pretrain.max_distance)
-    return policy, pairs, env
+    pairs, policy, cfg = record_checkpoint_pairs(FILM, "val", 1500, 2, 0)
+    return policy, pairs, cfg.env
 
 
 def test_the_shipped_switch_fires_at_the_goals_view_and_reads_the_goal(frames):
     """On the FiLM agent's own val frames its switch tells the goal's view apart (measured AUC 0.96 on these
     1,500 frames, 43 at the goal's view); the same frames under another episode's goal (the control) 0.37."""
     policy, pairs, env = frames
-    rows, goals, label = bench.frame_labels(pairs, env.stop_label_radius, env.stop_label_angle)
+    assert env.split == "val"  # record_checkpoint_pairs: the agent's own val episodes
+    rows, goals, label, d = bench.frame_labels(pairs, env.stop_label_radius, env.stop_label_angle)
     assert len(rows) == len(pairs.obs) and 0 < label.sum() < len(label)
-    d = np.concatenate([pairs.distances(g) for g in range(len(pairs.goals))])
     assert (d[label] < env.stop_label_radius).all()
+    near = bench.frame_labels(pairs, env.stop_label_radius, env.stop_label_angle, near=2.0)
+    assert 0 < len(near[0]) < len(rows) and (near[3] < 2.0).all() and near[2].sum() == label.sum()
     def margins(goal_of_row):
         return bench.margins_of(policy, policy.supervision, bench.embeddings(policy, pairs, rows, goal_of_row))
 
@@ -63,7 +60,7 @@ def test_refit_head_fits_the_label_and_starts_from_the_head(frames):
     import torch
 
     policy, pairs, env = frames
-    rows, goals, label = bench.frame_labels(pairs, env.stop_label_radius, env.stop_label_angle)
+    rows, goals, label, _ = bench.frame_labels(pairs, env.stop_label_radius, env.stop_label_angle)
     visual = bench.embeddings(policy, pairs, rows, goals)
     before = {k: v.clone() for k, v in policy.supervision.state_dict().items()}
     head = bench.refit_head(policy.supervision, visual, label, steps=200)

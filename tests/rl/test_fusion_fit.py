@@ -81,8 +81,15 @@ def test_identical_fusions_have_zero_loss_and_others_do_not(runs):
     assert all(v.item() > 0.1 for v in fusion_losses(other, teacher, *pair_inputs(pairs, goal_ids, rows, "cpu")).values())
 
 
-@pytest.mark.parametrize("extra, match", [([], "set train.init_from"),
-                                          (["pretrain.action_coef=1", "train.init_from=x.pt"], "action_coef")])
+@pytest.mark.parametrize("extra, match", [
+    ([], "set train.init_from"),
+    (["pretrain.action_coef=1", "train.init_from=x.pt"], "action_coef"),
+    (["train.init_from=x.pt", "pretrain.fusion_also=[encoder.compresion]"], "encoder.compresion"),
+    (["train.init_from=x.pt", "pretrain.trainable=all", "pretrain.action_coef=1",
+      "pretrain.fusion_also=[encoder.compression]"], "trainable=fusion"),
+    (["train.init_from=x.pt", "pretrain.fusion_switch_coef=-1"], ">= 0"),
+    (["train.init_from=x.pt", "pretrain.trainable=all", "pretrain.action_coef=1", "pretrain.fusion_switch_coef=1"],
+     "trainable=fusion")])
 def test_bad_fit_config_is_named(tmp_path, extra, match):
     with pytest.raises(ConfigError, match=match):
         pretrain(load_config(None, [*TINY, *FIT, *extra, f"train.run_dir={tmp_path}"]))
@@ -158,14 +165,6 @@ def test_fusion_also_trains_the_named_modules_beside_the_fusions_and_nothing_els
                "encoder.compression.", "encoder.visual_fc.")))
 
 
-@pytest.mark.parametrize("extra, match", [(["pretrain.fusion_also=[encoder.compresion]"], "encoder.compresion"),
-                                          (["pretrain.trainable=all", "pretrain.action_coef=1",
-                                            "pretrain.fusion_also=[encoder.compression]"], "trainable=fusion")])
-def test_bad_fusion_also_is_named(tmp_path, extra, match):
-    with pytest.raises(ConfigError, match=match):
-        pretrain(load_config(None, [*TINY, *FIT, "train.init_from=x.pt", *extra, f"train.run_dir={tmp_path}"]))
-
-
 def test_switch_kl_by_hand():
     from rfsg.rl.fusion_fit import switch_kl
 
@@ -202,10 +201,3 @@ def test_the_switch_term_is_the_weighted_kl_of_both_halves_and_zero_for_a_twin(r
         got = fusion_losses(student, teacher, obs, goal_index, switch_coef=7.0)["switch"]
     assert got.item() == pytest.approx(7.0 * switch_kl(s, t).item(), rel=1e-5) and got.item() > 0
 
-
-@pytest.mark.parametrize("extra, match", [(["pretrain.fusion_switch_coef=-1"], ">= 0"),
-                                          (["pretrain.trainable=all", "pretrain.action_coef=1",
-                                            "pretrain.fusion_switch_coef=1"], "trainable=fusion")])
-def test_bad_fusion_switch_coef_is_named(tmp_path, extra, match):
-    with pytest.raises(ConfigError, match=match):
-        pretrain(load_config(None, [*TINY, *FIT, "train.init_from=x.pt", *extra, f"train.run_dir={tmp_path}"]))
