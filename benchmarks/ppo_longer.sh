@@ -24,10 +24,8 @@ for k in 1500 2000; do
   train_to configs/ppo/rfsg_fusion_film.yaml runs/ppo/rfsg_fusion_film $k
   val_moves runs/ppo/rfsg_fusion_film/ckpt/ckpt.$(printf %07d $k).pt rfsg_fusion_ppo_c$k 101,1,2 easy,medium
 done
-[ -f docs/data/ppo/rfsg_fusion_film_2000/metrics.jsonl ] || { mkdir -p docs/data/ppo/rfsg_fusion_film_2000 && $PY -c "
-import json
-rows = {json.loads(l)['update']: l for l in open('runs/ppo/rfsg_fusion_film/metrics.jsonl')}
-open('docs/data/ppo/rfsg_fusion_film_2000/metrics.jsonl', 'w').writelines(rows[k] for k in sorted(rows))"; }
+[ -f docs/data/ppo/rfsg_fusion_film_2000/metrics.jsonl ] || { mkdir -p docs/data/ppo/rfsg_fusion_film_2000 &&
+  cp runs/ppo/rfsg_fusion_film/metrics.jsonl docs/data/ppo/rfsg_fusion_film_2000/; }
 $PY benchmarks/train_curve.py --run "RFSG from the fitted fusions, to 2,000 updates=docs/data/ppo/rfsg_fusion_film_2000" --block 250 \
   --docs docs/results.md --snippet rfsg_ppo_2000
 B=(); for k in 600 1500 2000; do B+=(--b "$k updates=$S/rfsg_fusion_ppo_c$k"); done

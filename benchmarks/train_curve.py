@@ -26,12 +26,14 @@ HEADER = ("| run | updates | frames | training SR | training steps | entropy | i
 
 
 def blocks(run_dir: Path, size: int) -> list[dict]:
-    """-> one dict per block of ``size`` updates (the last one may be partial), in order."""
+    """-> one dict per block of ``size`` updates (the last one may be partial), in order; an update logged
+    twice (by a resumed run) counts once, as its last record."""
     path = Path(run_dir) / "metrics.jsonl"
     if not path.is_file():
         raise SystemExit(f"{path}: not an rfsg train run directory (it has no metrics.jsonl)")
     lines = [json.loads(x) for x in path.read_text().splitlines() if x.strip()]
-    lines = [r for r in lines if "episode/success" in r]
+    # A resumed run logs again the updates after its last checkpoint: the later record is the run that went on.
+    lines = sorted({r["update"]: r for r in lines if "episode/success" in r}.values(), key=lambda r: r["update"])
     if not lines:
         raise SystemExit(f"{path}: no logged training episodes yet")
     out = []

@@ -45,6 +45,10 @@ class PPOConfig:
     """Decay the learning rate linearly to 0 over the run."""
     linear_clip_decay: bool = False
     """Decay the clip range linearly to 0 over the run."""
+    encoder_lr_scale: float = 1.0
+    """The encoder's learning rate (the ResNet9 streams, the fusions, the scene graph, the compression and
+    ``visual_fc``) as a fraction of the others' (core, heads): below 1, the updates move the features the
+    STOP switch reads less than the moves' GRU and actor (the decay and warm-ups apply to both)."""
     bootstrap_truncation: bool = True
     """Bootstrap the value of the final observation at the step limit (habitat treats it as terminal: false)."""
     critic_warmup_updates: int = 0
@@ -68,6 +72,9 @@ class PPOConfig:
             raise ConfigError("'ppo.gamma' and 'ppo.gae_lambda' must lie in [0, 1]")
         if self.il_coef < 0:
             raise ConfigError(f"'ppo.il_coef' must be >= 0 (0 = plain PPO), got {self.il_coef}")
+        if not 0 < self.encoder_lr_scale <= 1:
+            raise ConfigError(f"'ppo.encoder_lr_scale' must lie in (0, 1], got {self.encoder_lr_scale} "
+                              "(to freeze the encoder, list it in train.frozen)")
         if self.critic_warmup_updates < 0 or self.lr_warmup_updates < 0:
             raise ConfigError("'ppo.critic_warmup_updates' and 'ppo.lr_warmup_updates' must be >= 0")
 

@@ -93,6 +93,17 @@ def _all_agree(ok: bool, device) -> bool:
     return flag.item() == 0.0
 
 
+def _param_groups(policy: nn.Module, params: list[nn.Parameter], lr: float, encoder_scale: float) -> list[dict]:
+    """Adam's groups: everything at scale 1, or with ``ppo.encoder_lr_scale`` < 1 the core and heads
+    (first, so that ``Learner.lr`` is theirs) and the encoder at that scale."""
+    if encoder_scale == 1.0:
+        return [{"params": params, "scale": 1.0}]
+    encoder = {id(p) for p in policy.encoder.parameters()}
+    groups = [{"params": [p for p in params if id(p) not in encoder], "scale": 1.0},
+              {"params": [p for p in params if id(p) in encoder], "scale": encoder_scale, "lr": lr * encoder_scale}]
+    return [g for g in groups if g["params"]]  # an encoder in train.frozen leaves its group empty
+
+
 class Learner:
     """The update loop shared by PPO and imitation (``rfsg.rl.il``): ``epochs`` x ``num_mini_batch``
     gradient steps over the rollout, a global grad-norm clip, the NaN/Inf guard. Subclasses define
@@ -105,7 +116,8 @@ class Learner:
         self.policy, self.cfg = policy, cfg
         self.evaluate = evaluate if evaluate is not None else EvaluateSequence(policy)
         self.params = [p for p in policy.parameters() if p.requires_grad]
-        self.optimizer = torch.optim.Adam(self.params, lr=cfg.lr, eps=cfg.eps)
+        self.optimizer = torch.optim.Adam(_param_groups(policy, self.params, cfg.lr, cfg.encoder_lr_scale), lr=cfg.lr,
+                                          eps=cfg.eps)
         self.clip = cfg.clip
         self.bf16 = bf16
         self.supervision_coef = supervision_coef
@@ -117,11 +129,12 @@ class Learner:
         left = max(0.0, 1.0 - fraction_done)
         lr = self.cfg.lr * (left if self.cfg.linear_lr_decay else 1.0)
         for group in self.optimizer.param_groups:
-            group["lr"] = lr
+            group["lr"] = lr * group.get("scale", 1.0)  # a run saved before the groups had a scale: 1
         self.clip = self.cfg.clip * (left if self.cfg.linear_clip_decay else 1.0)
 
     @property
     def lr(self) -> float:
+        """The core's and heads' learning rate (``ppo.encoder_lr_scale`` x this is the encoder's)."""
         return self.optimizer.param_groups[0]["lr"]
 
     def _autocast(self, device):

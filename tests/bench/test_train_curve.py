@@ -31,14 +31,21 @@ def test_blocks_are_the_hand_computed_means(tmp_path):
 
 
 def test_a_dagger_runs_action_loss_is_its_imitation_loss(tmp_path):
-    rows = [{"update": 5, "frames": 2560, "episode/success": 0.5, "episode/steps": 9.0, "loss/action_loss": a,
-             "loss/accuracy": 0.6} for a in (0.2, 0.4)]
+    rows = [{"update": u, "frames": 512 * u, "episode/success": 0.5, "episode/steps": 9.0, "loss/action_loss": a,
+             "loss/accuracy": 0.6} for u, a in ((5, 0.2), (6, 0.4))]
     assert curve.blocks(_run(tmp_path / "il", rows), 10)[0]["imitation"] == pytest.approx(0.3)
     ppo = [{**r, "loss/imitation": 0.9} for r in rows]  # a PPO run's action loss is its surrogate, not imitation
     ppo = [{k: v for k, v in r.items() if k != "loss/accuracy"} for r in ppo]
     assert curve.blocks(_run(tmp_path / "ppo", ppo), 10)[0]["imitation"] == pytest.approx(0.9)
     plain = [{k: v for k, v in r.items() if k != "loss/imitation"} for r in ppo]
     assert curve.blocks(_run(tmp_path / "plain", plain), 10)[0]["imitation"] is None
+
+
+def test_a_resumed_runs_repeated_updates_count_once_as_the_later_record(tmp_path):
+    first = [{"update": u, "frames": 512 * u, "episode/success": 0.0, "episode/steps": 5.0} for u in (4, 8, 12)]
+    again = [{"update": u, "frames": 512 * u, "episode/success": 1.0, "episode/steps": 5.0} for u in (12, 16)]  # resumed at 8
+    b = curve.blocks(_run(tmp_path, first + again), 10)
+    assert [(x["first"], x["last"], x["success"]) for x in b] == [(1, 8, 0.0), (11, 16, 1.0)]
 
 
 def test_a_folder_without_metrics_is_named(tmp_path):

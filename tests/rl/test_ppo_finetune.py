@@ -151,3 +151,29 @@ def test_an_unknown_frozen_module_is_named(tmp_path):
     cfg = load_config(None, [*TINY_RUN, f"train.run_dir={tmp_path}", "model.scene_graph=false", "train.frozen=[encodr]"])
     with pytest.raises(ConfigError, match=r"encodr.*encoder"):
         Trainer(cfg)
+
+
+@pytest.mark.parametrize("scale", [0.1, 1.0])
+def test_encoder_lr_scale_moves_the_encoder_by_that_fraction_of_the_rest(scale):
+    """ppo.encoder_lr_scale: Adam's first step moves each parameter by lr x g / (|g| + eps), i.e. by lr
+    where its gradient is not tiny, so the largest change is lr for the core and heads and scale x lr for
+    the encoder; scale 1 is the control (one group)."""
+    policy = _switch_policy()
+    storage = _filled_storage(policy, 6, 2, 64)
+    lr = 1e-3
+    ppo = PPO(policy, PPOConfig(lr=lr, encoder_lr_scale=scale, num_mini_batch=1, ppo_epochs=1))
+    ppo.set_progress(0.0, update=0)
+    assert ppo.lr == lr and len(ppo.optimizer.param_groups) == (2 if scale < 1 else 1)
+    before = {n: p.detach().clone() for n, p in policy.named_parameters()}
+    assert ppo.update(storage)["skipped"] == 0.0
+    moved = {n: float((p.detach() - before[n]).abs().max()) for n, p in policy.named_parameters()}
+    encoder = max(v for n, v in moved.items() if n.startswith("encoder."))
+    rest = max(v for n, v in moved.items() if not n.startswith("encoder."))
+    assert rest == pytest.approx(lr, rel=1e-3)
+    assert encoder == pytest.approx(scale * lr, rel=1e-2)  # its gradients are small: eps shows at 1e-3
+
+
+@pytest.mark.parametrize("scale", [0.0, -0.5, 1.5])
+def test_an_encoder_lr_scale_outside_0_1_is_named(scale):
+    with pytest.raises(ConfigError, match=r"'ppo.encoder_lr_scale' must lie in \(0, 1\]"):
+        load_config(None, [f"ppo.encoder_lr_scale={scale}"])
