@@ -29,6 +29,6 @@ $PY benchmarks/train_curve.py --run "FiLM from film_ppo_64_v1, 1-10 m goals, swi
 # The shipped RFSG agent the same way (configs/ppo/rfsg_ppo_far_frozen.yaml), 200 updates
 [ -f $S/rfsg_far_frozen_c200/t0.5_moves_s101_hard/episodes.csv ] || train_to configs/ppo/rfsg_ppo_far_frozen.yaml runs/ppo/rfsg_ppo_far_frozen 200
 val_moves runs/ppo/rfsg_ppo_far_frozen/ckpt/ckpt.0000200.pt rfsg_far_frozen_c200 101 easy,medium,hard
-val_moves rfsg/data/checkpoints/rfsg_ppo_64_v1.pt rfsg_ppo_64_v1 101 easy,medium,hard
+val_moves $(retired rfsg_ppo_64_v1 ca882db) rfsg_ppo_64_v1 101 easy,medium,hard
 $PY benchmarks/paired_comparison.py --seeds 101 --difficulties easy,medium,hard --a "rfsg_ppo_64_v1=$S/rfsg_ppo_64_v1" \
   --b "+ 200 updates on 1-10 m goals, switch frozen=$S/rfsg_far_frozen_c200" --docs docs/results.md --snippet rfsg_far_frozen

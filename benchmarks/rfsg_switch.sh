@@ -11,11 +11,12 @@ C=rfsg/data/checkpoints
 val_moves runs/pretrain_rfsg_fusion_switch/ckpt/ckpt.0001500.pt rfsg_fusion_switch 101 easy,medium
 $PY benchmarks/paired_comparison.py --seeds 101 --a "fit on its own frames (rfsg_fusion_rollouts.yaml)=$S/rfsg_fusion_rollouts" \
   --b "the same with the switch term (rfsg_fusion_switch.yaml)=$S/rfsg_fusion_switch" --docs docs/results.md --snippet rfsg_fusion_switch
+V1=$(retired rfsg_ppo_64_v1 ca882db)  # retired in session 19
 A=(--agent "FiLM film_ppo_64_v1=$C/film_ppo_64_v1.pt" --agent "FiLM before PPO (film_grounded_64_v2)=$C/film_grounded_64_v2.pt"
    --agent "RFSG fitted on its own frames, before PPO=runs/pretrain_rfsg_fusion_rollouts/ckpt/ckpt.0001500.pt"
    --agent "the same fit with the switch term=runs/pretrain_rfsg_fusion_switch/ckpt/ckpt.0001500.pt"
-   --agent "RFSG rfsg_ppo_64_v1 (350 PPO updates)=$C/rfsg_ppo_64_v1.pt")
+   --agent "RFSG rfsg_ppo_64_v1 (350 PPO updates)=$V1")
 OMP_NUM_THREADS=1 $PY benchmarks/switch_frames.py --frames-of $C/film_ppo_64_v1.pt "${A[@]}" --frames 8000 \
   --refit-on runs/pairs_v1_64_shared_view/rollouts_40000_b61cf00b9a.npz --docs docs/results.md --snippet film_frames
-OMP_NUM_THREADS=1 $PY benchmarks/switch_frames.py --frames-of $C/rfsg_ppo_64_v1.pt "${A[@]}" --frames 8000 \
+OMP_NUM_THREADS=1 $PY benchmarks/switch_frames.py --frames-of $V1 "${A[@]}" --frames 8000 \
   --docs docs/results.md --snippet rfsg_frames

@@ -8,6 +8,7 @@
 # ship RUN_CHECKPOINT NAME COMMAND NAMED FLOOR: rfsg snapshot of RUN_CHECKPOINT to rfsg/data/checkpoints/NAME.pt
 #   (greedy STOP at 0.5, COMMAND recorded in its card), its val, test and test_unseen runs with sampled moves
 #   (docs/data/eval/NAME_moves.SPLIT.json) and its guard (NAMED test-easy episodes, SR floor FLOOR).
+# retired NAME COMMIT: the path of a retired shipped checkpoint, restored from git into runs/retired/ when missing.
 # diagnose_moves CHECKPOINT NAME: rfsg diagnose with sampled moves (seed 101, 20 probe episodes) on val easy and
 #   medium, into docs/data/diagnose/NAME.val_D.json.gz.
 PY=${PYTHON:-python}
@@ -46,4 +47,9 @@ diagnose_moves() {
       --seed 101 --json runs/diagnose/$2_$d.json
     gzip -9 -c runs/diagnose/$2_$d.json > $out
   done
+}
+retired() {
+  local out=runs/retired/$1.pt
+  [ -f $out ] || { mkdir -p runs/retired && git show $2:rfsg/data/checkpoints/$1.pt > $out; }
+  echo $out
 }

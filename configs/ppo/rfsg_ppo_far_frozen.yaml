@@ -8,8 +8,8 @@ env:
   max_goal_distance: 10.0
   max_steps: 300
 train:
-  # retired in session 19 (rfsg_ppo_64_v2.pt beats it): git show HEAD~1:rfsg/data/checkpoints/rfsg_ppo_64_v1.pt
-  # > rfsg/data/checkpoints/rfsg_ppo_64_v1.pt restores it (the commit is named in docs/results.md, "What is left")
+  # retired in session 19 (rfsg_ppo_64_v2.pt beats it): git show ca882db:rfsg/data/checkpoints/rfsg_ppo_64_v1.pt
+  # > rfsg/data/checkpoints/rfsg_ppo_64_v1.pt restores it
   init_from: rfsg/data/checkpoints/rfsg_ppo_64_v1.pt
   frozen: [encoder, supervision]
   total_frames: 204800
