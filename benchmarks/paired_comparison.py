@@ -97,7 +97,7 @@ def main(argv=None) -> int:
     p.add_argument("--b", required=True, action="append", help="LABEL=CSV,CSV,... (a candidate; repeatable)")
     p.add_argument("--seeds", default="101,1", help="LABEL=FOLDER: the sampled-moves seeds to read")
     p.add_argument("--difficulties", default="easy,medium", help="LABEL=FOLDER: the difficulties to read")
-    p.add_argument("--threshold", type=float, default=0.5, help="LABEL=FOLDER: the model.stop_threshold to read")
+    p.add_argument("--threshold", type=float, default=0.5, help="with --seeds: the model.stop_threshold of the runs read in each folder")
     p.add_argument("--docs", help="markdown page with a <!-- paired_comparison:NAME --> block")
     p.add_argument("--snippet", default="comparison")
     args = p.parse_args(argv)

@@ -59,3 +59,13 @@ $PY benchmarks/paired_comparison.py --seeds 101 --a "rfsg_ppo_64_v2=$S/rfsg_ppo_
   --difficulty easy --num-envs 1 --json docs/data/graph_effect_$N.json
 diagnose_moves $C ${N}_moves
 PYTHON=$PY benchmarks/diagnose_docs.sh
+# Its STOP threshold: 0.65 against the shipped 0.5 on the same three seeds (the fp32 checkpoint)
+F=$S/rfsg_lr_decay_c400; a=(); b=()
+for s in 101 1 2; do for d in easy medium; do
+  w=$F/t0.65_moves_s${s}_$d
+  [ -f $w/episodes.csv ] || OMP_NUM_THREADS=1 $RFSG eval --checkpoint runs/ppo/rfsg_lr_decay/ckpt/ckpt.0000400.pt --split val \
+    --difficulty $d --num-envs 1 --sample-moves --seed $s --out $w model.stop_threshold=0.65
+  a+=($F/t0.5_moves_s${s}_$d/episodes.csv); b+=($w/episodes.csv)
+done; done
+$PY benchmarks/paired_comparison.py --a "STOP threshold 0.5 (shipped)=$(IFS=,; echo "${a[*]}")" --b "0.65=$(IFS=,; echo "${b[*]}")" \
+  --docs docs/results.md --snippet rfsg_v2_threshold
