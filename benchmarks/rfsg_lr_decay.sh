@@ -23,6 +23,8 @@ for k in 200 400; do B+=(--b "+ $k updates, rate decayed to 0 over 400=$S/rfsg_l
 B+=(--b "+ 400 updates, the same, encoder at 0.1 of it=$S/rfsg_lr_decay_encoder01_c400")
 $PY benchmarks/paired_comparison.py --seeds 101,1,2 --a "1,500 updates at the constant rate (the start)=$S/rfsg_fusion_ppo_c1500" \
   "${B[@]}" --b "FiLM film_ppo_64_v1 (2,000 updates, fp32)=$S/ppo_film_v2_c2000" --docs docs/results.md --snippet rfsg_lr_decay
+$PY benchmarks/paired_comparison.py --seeds 101,1,2 --a "rate decayed, 400 updates=$S/rfsg_lr_decay_c400" \
+  --b "the same, encoder at 0.1 of it=$S/rfsg_lr_decay_encoder01_c400" --docs docs/results.md --snippet rfsg_encoder01
 $PY benchmarks/train_curve.py --run "rate decayed=docs/data/ppo/rfsg_lr_decay" \
   --run "rate decayed, encoder at 0.1=docs/data/ppo/rfsg_lr_decay_encoder01" --block 100 \
   --docs docs/results.md --snippet rfsg_lr_decay_curve
