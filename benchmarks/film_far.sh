@@ -23,7 +23,7 @@ done
 $PY benchmarks/paired_comparison.py --seeds 101 --difficulties easy,medium,hard --a "film_ppo_64_v1=$S/film_ppo_64_v1" \
   --b "+ 400 updates on 1-10 m goals=$S/film_ppo_far_c400" --b "the same, switch frozen, 200 updates=$S/film_far_frozen_c200" \
   --b "the same, switch frozen, 400 updates=$S/film_far_frozen_c400" --docs docs/results.md --snippet film_far_frozen
-[ -f docs/data/ppo/film_ppo_far_frozen/metrics.jsonl ] || { mkdir -p docs/data/ppo/film_ppo_far_frozen && cp runs/ppo/film_ppo_far_frozen/metrics.jsonl docs/data/ppo/film_ppo_far_frozen/; }
+keep_curve runs/ppo/film_ppo_far_frozen docs/data/ppo/film_ppo_far_frozen
 $PY benchmarks/train_curve.py --run "FiLM from film_ppo_64_v1, 1-10 m goals, switch frozen=docs/data/ppo/film_ppo_far_frozen" --block 100 \
   --docs docs/results.md --snippet film_far_frozen
 # The shipped RFSG agent the same way (configs/ppo/rfsg_ppo_far_frozen.yaml), 200 updates

@@ -20,8 +20,7 @@ for spec in film_v2_moves:-:100: film_v2_moves_il:ppo_film_v2:2400:200,400,800,1
   run=runs/ppo/$arm
   train_to configs/ppo/$arm.yaml $run $updates
   for k in ${measured//,/ }; do measure $run/ckpt/ckpt.$(printf %07d "$k").pt ${name}_c$k; done
-  [ -f docs/data/ppo/$arm/metrics.jsonl ] && continue  # the committed curve is the measured run's
-  mkdir -p docs/data/ppo/$arm && cp $run/metrics.jsonl docs/data/ppo/$arm/
+  keep_curve $run docs/data/ppo/$arm
 done
 measure rfsg/data/checkpoints/rfsg_grounded_64_v1.pt rfsg_v1_moves
 # Ship the chosen FiLM checkpoint (the highest val SR, then SPL: 2,000 updates) and measure it once on test.
@@ -29,12 +28,8 @@ N=film_ppo_64_v1; C=rfsg/data/checkpoints/$N.pt; E=docs/data/eval
 ship runs/ppo/film_v2_moves_il/ckpt/ckpt.0002000.pt $N "rfsg train --config configs/ppo/film_v2_moves_il.yaml train.total_frames=1024000" 4 0.75
 diagnose_moves $C ${N}_moves
 diagnose_moves rfsg/data/checkpoints/film_grounded_64_v2.pt film_grounded_64_v2_moves
-$PY benchmarks/results_table.py --row "val=$E/${N}_moves.val.json" --row "test=$E/${N}_moves.test.json" \
-  --row "test_unseen=$E/${N}_moves.test_unseen.json" --docs rfsg/data/checkpoints/$N.md --snippet moves
-rows=(); for s in val test test_unseen; do
-  rows+=(--row "film_grounded_64_v2 $s=$E/film_grounded_64_v2_moves.$s.json" --row "$N $s=$E/${N}_moves.$s.json")
-done
-$PY benchmarks/results_table.py --docs docs/results.md --snippet ppo "${rows[@]}"
+card_table $N
+split_table ppo film_grounded_64_v2=film_grounded_64_v2 $N=$N
 $PY benchmarks/card_figures.py --docs
 film=(); for k in 200 400 800 1200 1600 2000 2400; do film+=(--b "PPO, $((k * 512)) frames=$S/ppo_film_v2_c$k"); done
 $PY benchmarks/paired_comparison.py --seeds 101,1,2 --a "film_grounded_64_v2=$S/film_v2" "${film[@]}" \

@@ -24,8 +24,7 @@ for k in 1500 2000; do
   train_to configs/ppo/rfsg_fusion_film.yaml runs/ppo/rfsg_fusion_film $k
   val_moves runs/ppo/rfsg_fusion_film/ckpt/ckpt.$(printf %07d $k).pt rfsg_fusion_ppo_c$k 101,1,2 easy,medium
 done
-[ -f docs/data/ppo/rfsg_fusion_film_2000/metrics.jsonl ] || { mkdir -p docs/data/ppo/rfsg_fusion_film_2000 &&
-  cp runs/ppo/rfsg_fusion_film/metrics.jsonl docs/data/ppo/rfsg_fusion_film_2000/; }
+keep_curve runs/ppo/rfsg_fusion_film docs/data/ppo/rfsg_fusion_film_2000
 $PY benchmarks/train_curve.py --run "RFSG from the fitted fusions, to 2,000 updates=docs/data/ppo/rfsg_fusion_film_2000" --block 250 \
   --docs docs/results.md --snippet rfsg_ppo_2000
 B=(); for k in 600 1500 2000; do B+=(--b "$k updates=$S/rfsg_fusion_ppo_c$k"); done
@@ -42,10 +41,6 @@ for s in val test test_unseen; do
   [ -f $E/${N}_moves.$s.json ] || OMP_NUM_THREADS=1 $RFSG eval --checkpoint $C --split $s --num-envs 1 --sample-moves \
     --out runs/ship/$N/$s --json $E/${N}_moves.$s.json
 done
-rows=(); for s in val test test_unseen; do
-  rows+=(--row "rfsg_ppo_64_v1 (350 updates) $s=$E/rfsg_ppo_64_v1_moves.$s.json" --row "1,500 updates $s=$E/${N}_moves.$s.json"
-         --row "film_ppo_64_v1 $s=$E/film_ppo_64_v1_moves.$s.json")
-done
-$PY benchmarks/results_table.py --docs docs/results.md --snippet rfsg_ppo_c1500 "${rows[@]}"
+split_table rfsg_ppo_c1500 "rfsg_ppo_64_v1 (350 updates)=rfsg_ppo_64_v1" "1,500 updates=$N" film_ppo_64_v1=film_ppo_64_v1
 # The 1,500-update checkpoint (the best on val), weights only, as the committed continuation point
 $RFSG snapshot runs/ppo/rfsg_fusion_film/ckpt/ckpt.0001500.pt --out rfsg/data/checkpoints/wip/rfsg_fusion_ppo_wip.pt --set model.stop_threshold=0.5

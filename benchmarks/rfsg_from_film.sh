@@ -30,8 +30,7 @@ measure $START ppo_rfsg_v1_c400_graph_zero model.graph_zero=true
 $PY benchmarks/stop_threshold.py --checkpoint $START --thresholds 0.3,0.5 --moves-seeds 101 --out $S/ppo_rfsg_v1_c400 \
   --docs docs/results.md --snippet rfsg_c400_threshold
 for arm in rfsg_kickstart_film:runs/ppo rfsg_distill_film:runs/il; do
-  [ -f docs/data/ppo/${arm%%:*}/metrics.jsonl ] && continue  # the committed curve is the measured run's
-  mkdir -p docs/data/ppo/${arm%%:*} && cp ${arm#*:}/${arm%%:*}/metrics.jsonl docs/data/ppo/${arm%%:*}/
+  keep_curve ${arm#*:}/${arm%%:*} docs/data/ppo/${arm%%:*}
 done
 $PY benchmarks/paired_comparison.py --seeds 101 --a "RFSG PPO, 400 updates=$S/ppo_rfsg_v1_c400" \
   --b "+ 200 updates kickstarted by FiLM=$S/rfsg_kickstart_c200" --b "+ 560 updates kickstarted by FiLM=$S/rfsg_kickstart_c560" \

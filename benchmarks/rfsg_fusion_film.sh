@@ -46,23 +46,18 @@ $PY benchmarks/pretrain_curve.py --fusion "FiLM film_ppo_64_v1 (the teacher)" --
   --run "RFSG fusions fitted=docs/data/pretrain/pretrain_rfsg_fusion_from_film" \
   --run "+ the head's outputs=docs/data/pretrain/pretrain_rfsg_fusion_from_film_heads" --docs docs/results.md --snippet rfsg_fusion_film
 for run in rfsg_fusion_film rfsg_kickstart_fusion; do
-  [ -f docs/data/ppo/$run/metrics.jsonl ] || { mkdir -p docs/data/ppo/$run && cp runs/ppo/$run/metrics.jsonl docs/data/ppo/$run/; }  # the committed rfsg_fusion_film curve keeps the last record of each update (the resume at 350 logged 351-365 again)
+  keep_curve runs/ppo/$run docs/data/ppo/$run
 done
 $PY benchmarks/train_curve.py --run "RFSG from the fitted fusions, expert-labelled=docs/data/ppo/rfsg_fusion_film" \
   --run "RFSG from the fit + heads, kickstarted by FiLM=docs/data/ppo/rfsg_kickstart_fusion" --block 50 \
   --docs docs/results.md --snippet rfsg_fusion_film
-# Ship the chosen RFSG checkpoint (the highest val SR over seeds, 350 updates) and measure it once on test.
-N=rfsg_ppo_64_v1; C=rfsg/data/checkpoints/$N.pt; E=docs/data/eval
-ship runs/ppo/rfsg_fusion_film/ckpt/ckpt.0000350.pt $N \
-  "rfsg pretrain --config configs/pretrain/rfsg_fusion_from_film.yaml && rfsg train --config configs/ppo/rfsg_fusion_film.yaml train.total_frames=179200" 10 0.7
-$PY benchmarks/results_table.py --row "val=$E/${N}_moves.val.json" --row "test=$E/${N}_moves.test.json" \
-  --row "test_unseen=$E/${N}_moves.test_unseen.json" --docs rfsg/data/checkpoints/$N.md --snippet moves
-rows=(); for s in val test test_unseen; do
-  rows+=(--row "rfsg_grounded_64_v1 $s=$E/rfsg_grounded_64_v1_moves.$s.json" --row "$N $s=$E/${N}_moves.$s.json"
-         --row "film_ppo_64_v1 $s=$E/film_ppo_64_v1_moves.$s.json")
-done
-$PY benchmarks/results_table.py --docs docs/results.md --snippet rfsg_ppo "${rows[@]}"
-$PY benchmarks/card_figures.py --docs
+# The chosen RFSG checkpoint (the highest val SR over seeds, 350 updates) was shipped as rfsg_ppo_64_v1 (`ship
+# runs/ppo/rfsg_fusion_film/ckpt/ckpt.0000350.pt rfsg_ppo_64_v1 "rfsg pretrain --config
+# configs/pretrain/rfsg_fusion_from_film.yaml && rfsg train --config configs/ppo/rfsg_fusion_film.yaml
+# train.total_frames=179200" 10 0.7`, then card_table) and measured once on test; retired in session 19 by
+# rfsg_ppo_64_v2 (benchmarks/rfsg_lr_decay.sh), so the steps below read it from git.
+N=rfsg_ppo_64_v1; C=$(retired $N ca882db)
+split_table rfsg_ppo rfsg_grounded_64_v1=rfsg_grounded_64_v1 $N=$N film_ppo_64_v1=film_ppo_64_v1
 # What the scene graph does in it: the same val episodes and seed with F_env zeroed, and F_env's share of the compression
 val_moves $C rfsg_ppo_64_v1_graph_zero 101 easy,medium model.graph_zero=true
 val_moves $C rfsg_ppo_64_v1 101 easy,medium

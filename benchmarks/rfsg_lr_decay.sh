@@ -16,7 +16,7 @@ for spec in rfsg_lr_decay:200,400 rfsg_lr_decay_encoder01:400; do  # ARM:CHECKPO
   for k in ${updates//,/ }; do
     val_moves runs/ppo/$arm/ckpt/ckpt.$(printf %07d $k).pt ${arm}_c$k 101,1,2 easy,medium
   done
-  [ -f docs/data/ppo/$arm/metrics.jsonl ] || { mkdir -p docs/data/ppo/$arm && cp runs/ppo/$arm/metrics.jsonl docs/data/ppo/$arm/; }
+  keep_curve runs/ppo/$arm docs/data/ppo/$arm
 done
 B=()
 for k in 200 400; do B+=(--b "+ $k updates, rate decayed to 0 over 400=$S/rfsg_lr_decay_c$k"); done
@@ -37,18 +37,13 @@ for seeds in 101,1,2 101,1,2,3,4; do
     --b "1,500 + 400 updates, rate decayed=$S/rfsg_lr_decay_c400" --docs docs/results.md --snippet rfsg_v2_seeds_${seeds//,/_}
 done
 # Ship it (beyond noise on val over five seeds) and measure it once on val, test and test_unseen
-N=rfsg_ppo_64_v2; C=rfsg/data/checkpoints/$N.pt; E=docs/data/eval
+N=rfsg_ppo_64_v2; C=rfsg/data/checkpoints/$N.pt
 ship runs/ppo/rfsg_lr_decay/ckpt/ckpt.0000400.pt $N "rfsg pretrain --config configs/pretrain/rfsg_fusion_from_film.yaml && \
 rfsg train --config configs/ppo/rfsg_fusion_film.yaml train.total_frames=768000 && rfsg snapshot \
 runs/ppo/rfsg_fusion_film/ckpt/ckpt.0001500.pt --out rfsg/data/checkpoints/wip/rfsg_fusion_ppo_wip.pt --set \
 model.stop_threshold=0.5 && rfsg train --config configs/ppo/rfsg_lr_decay.yaml" 10 0.7
-$PY benchmarks/results_table.py --row "val=$E/${N}_moves.val.json" --row "test=$E/${N}_moves.test.json" \
-  --row "test_unseen=$E/${N}_moves.test_unseen.json" --docs rfsg/data/checkpoints/$N.md --snippet moves
-rows=(); for s in val test test_unseen; do
-  rows+=(--row "rfsg_ppo_64_v1 $s=$E/rfsg_ppo_64_v1_moves.$s.json" --row "$N $s=$E/${N}_moves.$s.json"
-         --row "film_ppo_64_v1 $s=$E/film_ppo_64_v1_moves.$s.json")
-done
-$PY benchmarks/results_table.py --docs docs/results.md --snippet rfsg_ppo_v2 "${rows[@]}"
+card_table $N
+split_table rfsg_ppo_v2 rfsg_ppo_64_v1=rfsg_ppo_64_v1 $N=$N film_ppo_64_v1=film_ppo_64_v1
 $PY benchmarks/card_figures.py --docs
 # The fp16 file against its fp32 training checkpoint, and what the scene graph does in it (F_env zeroed on the
 # same episodes and seed; F_env's share of the compression)

@@ -8,6 +8,10 @@
 # ship RUN_CHECKPOINT NAME COMMAND NAMED FLOOR: rfsg snapshot of RUN_CHECKPOINT to rfsg/data/checkpoints/NAME.pt
 #   (greedy STOP at 0.5, COMMAND recorded in its card), its val, test and test_unseen runs with sampled moves
 #   (docs/data/eval/NAME_moves.SPLIT.json) and its guard (NAMED test-easy episodes, SR floor FLOOR).
+# card_table NAME: its val, test and test_unseen rows (docs/data/eval/NAME_moves.SPLIT.json) into its model card.
+# split_table SNIPPET LABEL=NAME...: docs/results.md's results_table SNIPPET, for each split the row "LABEL SPLIT" of each
+#   agent (docs/data/eval/NAME_moves.SPLIT.json).
+# keep_curve RUN_DIR DEST: a training run's metrics.jsonl copied to DEST once (the committed curve is the measured run's).
 # retired NAME COMMIT: the path of a retired shipped checkpoint, restored from git into runs/retired/ when missing.
 # diagnose_moves CHECKPOINT NAME: rfsg diagnose with sampled moves (seed 101, 20 probe episodes) on val easy and
 #   medium, into docs/data/diagnose/NAME.val_D.json.gz.
@@ -52,4 +56,17 @@ retired() {
   local out=runs/retired/$1.pt
   [ -f $out ] || { mkdir -p runs/retired && git show $2:rfsg/data/checkpoints/$1.pt > $out; }
   echo $out
+}
+card_table() {
+  local e=docs/data/eval/$1_moves
+  $PY benchmarks/results_table.py --row "val=$e.val.json" --row "test=$e.test.json" --row "test_unseen=$e.test_unseen.json" \
+    --docs rfsg/data/checkpoints/$1.md --snippet moves
+}
+split_table() {
+  local snippet=$1 rows=() s a; shift
+  for s in val test test_unseen; do for a in "$@"; do rows+=(--row "${a%=*} $s=docs/data/eval/${a##*=}_moves.$s.json"); done; done
+  $PY benchmarks/results_table.py --docs docs/results.md --snippet $snippet "${rows[@]}"
+}
+keep_curve() {
+  [ -f $2/metrics.jsonl ] || { mkdir -p $2 && cp $1/metrics.jsonl $2/; }
 }
