@@ -13,7 +13,8 @@ usage: python benchmarks/paired_comparison.py --a "v2=RUN1/episodes.csv,RUN2/epi
 A run is one ``rfsg eval`` per-episode CSV (a difficulty each); list every CSV of every seed, or name a
 folder of ``benchmarks/stop_threshold.py`` runs (``LABEL=FOLDER``), which stands for its runs at
 ``--threshold`` with sampled moves for each of ``--seeds`` on each of ``--difficulties``. Each
-``--b`` is a candidate, paired with the baseline ``--a``, two rows (SR, SPL) each. With
+``--b`` is a candidate, paired with the baseline ``--a``, two rows (SR, SPL) each, and with ``--outcomes``
+two more: the share of runs that STOP wrongly (away from the goal) and that never STOP (the step limit). With
 ``--docs`` the table goes between ``<!-- paired_comparison:NAME -->`` and ``<!-- /paired_comparison -->``.
 """
 
@@ -31,6 +32,7 @@ from rfsg.bench.docs import labelled, write_block
 from rfsg.eval.metrics import bootstrap_interval, read_csv
 
 END = "<!-- /paired_comparison -->"
+METRICS = {"sr": "SR", "spl": "SPL", "wrong_stop": "wrong STOPs", "no_stop": "never STOPs"}
 
 
 def sweep_csvs(folder: str, threshold: float, seeds: list[int], difficulties: list[str]) -> list[str]:
@@ -42,7 +44,7 @@ def sweep_csvs(folder: str, threshold: float, seeds: list[int], difficulties: li
 
 
 def per_episode(csvs: list[str]) -> dict[str, dict[str, float]]:
-    """-> {episode_id: {"sr", "spl", "runs"}}: each episode's mean over the runs that hold it."""
+    """-> {episode_id: {"sr", "spl", "wrong_stop", "no_stop", "runs"}}: each episode's mean over the runs that hold it."""
     runs: dict[str, list] = defaultdict(list)
     for path in csvs:
         if not Path(path).is_file():
@@ -50,7 +52,8 @@ def per_episode(csvs: list[str]) -> dict[str, dict[str, float]]:
         for r in read_csv(path):
             runs[r.episode_id].append(r)
     return {e: {"sr": float(np.mean([r.success for r in rs])), "spl": float(np.mean([r.spl for r in rs])),
-                "runs": len(rs)} for e, rs in runs.items()}
+                "wrong_stop": float(np.mean([r.stopped and not r.success for r in rs])),
+                "no_stop": float(np.mean([not r.stopped for r in rs])), "runs": len(rs)} for e, rs in runs.items()}
 
 
 def compare(a: dict, b: dict) -> dict:
@@ -66,7 +69,7 @@ def compare(a: dict, b: dict) -> dict:
                              f"give every seed's CSV of every difficulty")
     ids = sorted(a)
     out = {"episodes": len(ids), "runs_a": a[ids[0]]["runs"], "runs_b": b[ids[0]]["runs"]}
-    for key in ("sr", "spl"):
+    for key in METRICS:
         xa = np.array([a[e][key] for e in ids])
         xb = np.array([b[e][key] for e in ids])
         out[key] = {"a": float(xa.mean()), "b": float(xb.mean()), "diff": float((xb - xa).mean()),
@@ -74,16 +77,17 @@ def compare(a: dict, b: dict) -> dict:
     return out
 
 
-def table(label_a: str, rows: list[tuple[str, dict]]) -> str:
-    """``rows``: (candidate label, :func:`compare` result) each, all against the baseline ``label_a``."""
+def table(label_a: str, rows: list[tuple[str, dict]], outcomes: bool = False) -> str:
+    """``rows``: (candidate label, :func:`compare` result) each, all against the baseline ``label_a``; with
+    ``outcomes`` the wrong-STOP and never-STOP rows too."""
     c0 = rows[0][1]
     lines = [f"{c0['episodes']} episodes, {c0['runs_a']} runs each of the baseline {label_a}; paired bootstrap over "
              f"episodes (written by benchmarks/paired_comparison.py)", "",
              f"| candidate | runs an episode | metric | {label_a} | candidate | candidate − {label_a} [95% CI] | beyond noise |",
              "|---|---|---|---|---|---|---|"]
     for label_b, c in rows:
-        for key, name in (("sr", "SR"), ("spl", "SPL")):
-            m = c[key]
+        for key in list(METRICS)[:4 if outcomes else 2]:
+            m, name = c[key], METRICS[key]
             lo, hi = m["ci95"]
             verdict = "yes, higher" if lo > 0 else "yes, lower" if hi < 0 else "no"
             lines.append(f"| {label_b} | {c['runs_b']} | {name} | {m['a']:.3f} | {m['b']:.3f} | "
@@ -98,6 +102,7 @@ def main(argv=None) -> int:
     p.add_argument("--seeds", default="101,1", help="LABEL=FOLDER: the sampled-moves seeds to read")
     p.add_argument("--difficulties", default="easy,medium", help="LABEL=FOLDER: the difficulties to read")
     p.add_argument("--threshold", type=float, default=0.5, help="with --seeds: the model.stop_threshold of the runs read in each folder")
+    p.add_argument("--outcomes", action="store_true", help="add rows for the shares of wrong STOPs and of runs that never STOP")
     p.add_argument("--docs", help="markdown page with a <!-- paired_comparison:NAME --> block")
     p.add_argument("--snippet", default="comparison")
     args = p.parse_args(argv)
@@ -110,7 +115,7 @@ def main(argv=None) -> int:
         return label, per_episode(csvs)
 
     label_a, a = side(args.a)
-    text = table(label_a, [(label_b, compare(a, b)) for label_b, b in map(side, args.b)])
+    text = table(label_a, [(label_b, compare(a, b)) for label_b, b in map(side, args.b)], args.outcomes)
     print(text)
     if args.docs:
         write_block(args.docs, f"<!-- paired_comparison:{args.snippet} -->\n", END, text + "\n")

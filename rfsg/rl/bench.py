@@ -137,7 +137,8 @@ def _learner(spec: dict) -> dict:
     buffer = EpisodeBuffer(cfg.il.buffer_episodes, N)
     if cfg.il.buffer_episodes:
         buffer.add_rollout(storage)
-    learner = dict(bf16=spec["bf16"], supervision_coef=cfg.train.supervision_coef)
+    learner = dict(bf16=spec["bf16"], supervision_coef=cfg.train.supervision_coef,
+                   stop_coef=cfg.train.stop_coef)
     ppo = make_learner(policy, cfg, **learner)
     times = []
     for _ in range(1 + spec["updates"]):

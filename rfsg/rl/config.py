@@ -275,6 +275,10 @@ class TrainConfig:
     ppo_epochs, num_mini_batch, gamma, gae_lambda)."""
     supervision_coef: float = 1.0
     """Weight of the goal-relative supervision losses when model.supervision is on (either algo)."""
+    stop_coef: float = 1.0
+    """Extra weight of the supervision loss's STOP-success term (with ``model.stop_switch``, the switch's only
+    training signal under ``ppo.sample_moves``), on top of ``supervision_coef``: the term is a mean over every
+    step, of which few stand at the goal's view, so it is small beside the others (0.05 against 0.3-0.7)."""
     num_envs: int = 10
     """Environments per process (per DD-PPO worker)."""
     total_frames: int = 1_000_000
@@ -331,5 +335,7 @@ class TrainConfig:
             raise ConfigError(f"'train.algo' must be ppo or il, got {self.algo!r}")
         if self.num_threads < 0 or self.rollout_threads < 0:
             raise ConfigError("'train.num_threads' and 'train.rollout_threads' must be >= 0")
+        if self.stop_coef < 0:
+            raise ConfigError(f"'train.stop_coef' must be >= 0 (1: the STOP term weighted as the others), got {self.stop_coef}")
         if self.dist_backend not in ("auto", "gloo", "nccl"):
             raise ConfigError(f"'train.dist_backend' must be auto, gloo or nccl, got {self.dist_backend!r}")

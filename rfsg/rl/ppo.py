@@ -46,14 +46,14 @@ class EvaluateSequence(nn.Module):
         return self.policy.evaluate_sequence(obs, states, prev_actions, masks)
 
 
-def supervision_terms(out: dict, batch: dict, coef: float) -> dict[str, torch.Tensor]:
-    """The goal-relative supervision losses (rfsg.models.supervision), weighted, when both the head's
-    predictions and the stored targets are there; else nothing."""
+def supervision_terms(out: dict, batch: dict, coef: float, stop_coef: float = 1.0) -> dict[str, torch.Tensor]:
+    """The goal-relative supervision losses (rfsg.models.supervision), weighted by ``coef`` (the STOP-success
+    term by ``coef * stop_coef``), when both the head's predictions and the stored targets are there; else nothing."""
     if "supervision" not in out or "goal_relative" not in batch.get("labels", {}):
         return {}
     from rfsg.models.supervision import supervision_loss
 
-    return {f"supervision_{k}": coef * v for k, v in
+    return {f"supervision_{k}": coef * (stop_coef if k == "stop" else 1.0) * v for k, v in
             supervision_loss(out["supervision"], batch["labels"]["goal_relative"]).items()}
 
 
@@ -110,7 +110,7 @@ class Learner:
     ``loss(out, batch) -> (total, parts)``; ``out`` is ``policy.evaluate_sequence``'s dict."""
 
     def __init__(self, policy: nn.Module, cfg: PPOConfig, evaluate: nn.Module | None = None, bf16: bool = False,
-                 supervision_coef: float = 0.0, frozen_modules: Iterable[nn.Module] = ()):
+                 supervision_coef: float = 0.0, stop_coef: float = 1.0, frozen_modules: Iterable[nn.Module] = ()):
         """``evaluate``: the module whose forward is ``evaluate_sequence`` (a DDP wrapper under DD-PPO);
         ``frozen_modules`` (``train.frozen``, their parameters already without gradients) stay in eval mode."""
         self.policy, self.cfg = policy, cfg
@@ -120,7 +120,7 @@ class Learner:
                                           eps=cfg.eps)
         self.clip = cfg.clip
         self.bf16 = bf16
-        self.supervision_coef = supervision_coef
+        self.supervision_coef, self.stop_coef = supervision_coef, stop_coef
         self.frozen: list[nn.Parameter] = []  # parameters whose gradients this update drops
         self.frozen_modules = list(frozen_modules)
 
@@ -162,7 +162,7 @@ class Learner:
             with self._autocast(device):
                 out = self.evaluate(batch["obs"], batch["states"], batch["prev_actions"], batch["masks"])
             loss, parts = self.loss(out, batch)
-            for name, term in supervision_terms(out, batch, self.supervision_coef).items():
+            for name, term in supervision_terms(out, batch, self.supervision_coef, self.stop_coef).items():
                 loss = loss + term
                 parts[f"aux/{name}"] = term
             if not _all_agree(bool(torch.isfinite(loss)), device):

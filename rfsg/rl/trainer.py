@@ -168,6 +168,7 @@ class Trainer:
         if self.info.distributed:
             evaluate = wrap_ddp(evaluate, self.device)
         learner = dict(evaluate=evaluate, bf16=tc.bf16, supervision_coef=tc.supervision_coef,
+                       stop_coef=tc.stop_coef,
                        frozen_modules=freeze_modules(self.policy, tc.frozen))
         self.ppo = make_learner(self.policy, cfg, **learner)
         self.teacher = Teacher(cfg.il.teacher, cfg, self.device) if cfg.il.teacher else None

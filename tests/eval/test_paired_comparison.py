@@ -13,10 +13,11 @@ paired = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(paired)
 
 
-def _run(path, outcomes):
-    """outcomes: one (success, spl) per episode e0, e1, ..."""
-    write_csv([EpisodeResult(f"e{i}", "val/0", "easy", ok, spl, spl, 0.5, 3.0, 4.0, 50, 0, True)
-               for i, (ok, spl) in enumerate(outcomes)], path)
+def _run(path, outcomes, stopped=None):
+    """outcomes: one (success, spl) per episode e0, e1, ...; stopped: one flag each (default: all stopped)."""
+    stopped = stopped or [True] * len(outcomes)
+    write_csv([EpisodeResult(f"e{i}", "val/0", "easy", ok, spl, spl, 0.5, 3.0, 4.0, 50, 0, st)
+               for i, ((ok, spl), st) in enumerate(zip(outcomes, stopped))], path)
     return str(path)
 
 
@@ -48,6 +49,21 @@ def test_a_clear_gain_is_beyond_noise_and_an_agent_against_itself_is_not(tmp_pat
     rows = text.splitlines()[-4:]
     assert rows[0].startswith("| near | 2 | SR |") and rows[0].endswith("| yes, higher |")
     assert rows[2].startswith("| itself | 2 | SR |") and rows[2].endswith("| no |")
+
+
+def test_outcome_rows_count_wrong_and_missing_stops_by_hand(tmp_path):
+    # A: e0 solved; e1 stopped away from the goal; e2 at the step limit -> wrong 1/3, never 1/3
+    a = [_run(tmp_path / "a.csv", [(True, 0.5), (False, 0.0), (False, 0.0)], [True, True, False])]
+    # B, two seeds: e1 wrong in one; e2 never stops in both -> wrong (0 + 0.5 + 0) / 3, never 2/3
+    b = [_run(tmp_path / "b1.csv", [(True, 0.5), (False, 0.0), (False, 0.0)], [True, True, False]),
+         _run(tmp_path / "b2.csv", [(True, 0.5), (True, 0.4), (False, 0.0)], [True, True, False])]
+    c = paired.compare(paired.per_episode(a + a), paired.per_episode(b))
+    assert c["wrong_stop"]["a"] == pytest.approx(1 / 3) and c["wrong_stop"]["b"] == pytest.approx(0.5 / 3)
+    assert c["no_stop"]["a"] == c["no_stop"]["b"] == pytest.approx(1 / 3)
+    rows = paired.table("A", [("B", c)], outcomes=True).splitlines()[-4:]
+    assert [r.split(" | ")[2] for r in rows] == ["SR", "SPL", "wrong STOPs", "never STOPs"]
+    assert rows[2].startswith("| B | 2 | wrong STOPs | 0.333 | 0.167 | -0.167")
+    assert len(paired.table("A", [("B", c)]).splitlines()) == 6  # without: SR and SPL alone
 
 
 def test_different_episodes_or_missing_seeds_are_named(tmp_path):

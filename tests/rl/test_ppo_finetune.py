@@ -61,8 +61,9 @@ def test_rollouts_act_as_evaluation_and_store_the_moves_log_probs(tmp_path):
     cfg = load_config(None, [*TINY_RUN, f"train.run_dir={tmp_path}", "env.num_actions=4", "train.algo=ppo",
                              "model.fusion=film", "model.scene_graph=false", "model.supervision=true",
                              "model.stop_switch=true", "model.stop_threshold=0.95", "ppo.sample_moves=true",
-                             "ppo.num_steps=16", "train.total_frames=64"])
+                             "ppo.num_steps=16", "train.total_frames=64", "train.stop_coef=3"])
     trainer = Trainer(cfg)
+    assert trainer.ppo.stop_coef == 3.0  # train.stop_coef reaches the learner
     try:
         trainer.collect_rollout()
         st = trainer.storage
@@ -177,3 +178,26 @@ def test_encoder_lr_scale_moves_the_encoder_by_that_fraction_of_the_rest(scale):
 def test_an_encoder_lr_scale_outside_0_1_is_named(scale):
     with pytest.raises(ConfigError, match=r"'ppo.encoder_lr_scale' must lie in \(0, 1\]"):
         load_config(None, [f"ppo.encoder_lr_scale={scale}"])
+
+
+def test_stop_coef_weights_the_stop_term_alone_by_hand():
+    """train.stop_coef: the STOP-success term of the supervision loss (a BCE over every step) times
+    supervision_coef x stop_coef; the other parts keep supervision_coef (control: stop_coef 1)."""
+    from rfsg.rl.ppo import supervision_terms
+
+    g = torch.Generator().manual_seed(0)
+    pred = torch.randn(5, 3, 6, generator=g)
+    target = torch.cat([torch.rand(5, 3, 5, generator=g), (torch.rand(5, 3, 1, generator=g) > 0.7).float()], -1)
+    out, batch = {"supervision": pred}, {"labels": {"goal_relative": target}}
+    p, y = torch.sigmoid(pred[..., 5]), target[..., 5]
+    bce = float(-(y * p.log() + (1 - y) * (1 - p).log()).mean())
+    plain, weighted = supervision_terms(out, batch, 2.0), supervision_terms(out, batch, 2.0, stop_coef=5.0)
+    assert plain["supervision_stop"].item() == pytest.approx(2.0 * bce, rel=1e-5)
+    assert weighted["supervision_stop"].item() == pytest.approx(10.0 * bce, rel=1e-5)
+    for k in ("distance", "position", "heading"):
+        assert weighted[f"supervision_{k}"].item() == plain[f"supervision_{k}"].item() > 0
+
+
+def test_a_negative_stop_coef_is_named():
+    with pytest.raises(ConfigError, match="'train.stop_coef' must be >= 0"):
+        load_config(None, ["train.stop_coef=-1"])

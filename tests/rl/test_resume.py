@@ -74,7 +74,7 @@ def test_resume_refuses_a_changed_config():
 
 
 def test_unknown_config_key_lists_valid_keys():
-    with pytest.raises(ConfigError, match="Did you mean 'num_envs'.*Valid keys here: algo, supervision_coef, num_envs, total_frames"):
+    with pytest.raises(ConfigError, match="Did you mean 'num_envs'.*Valid keys here: algo, supervision_coef, stop_coef, num_envs, total_frames"):
         load_config(None, ["train.num_env=4"])
     with pytest.raises(ConfigError, match="must not exceed train.num_envs"):
         from rfsg.rl.trainer import Trainer

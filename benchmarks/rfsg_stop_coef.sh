@@ -1,0 +1,22 @@
+#!/bin/bash
+# Issue 23, session 20: rfsg_ppo_64_v2's run (configs/ppo/rfsg_lr_decay.yaml: the 1,500-update checkpoint, 400
+# updates with the rate decayed to 0) again with the supervision loss's STOP term weighted 5 times
+# (configs/ppo/rfsg_lr_decay_stop5.yaml, train.stop_coef), because v2 stops wrongly more often than FiLM. Its
+# checkpoints on the 100 val easy + medium episodes, greedy STOP at 0.5 and sampled moves, three seeds, paired
+# against v2's fp32 checkpoint with the shares of wrong STOPs and of runs that never STOP. Needs
+# benchmarks/rfsg_lr_decay.sh's val runs. Resumable: a finished step is skipped.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source benchmarks/steps.sh
+arm=rfsg_lr_decay_stop5
+train_to configs/ppo/$arm.yaml runs/ppo/$arm 400
+for k in 200 400; do
+  val_moves runs/ppo/$arm/ckpt/ckpt.$(printf %07d $k).pt ${arm}_c$k 101,1,2 easy,medium
+done
+keep_curve runs/ppo/$arm docs/data/ppo/$arm
+$PY benchmarks/paired_comparison.py --seeds 101,1,2 --outcomes --a "rfsg_ppo_64_v2 (rate decayed, 400 updates, fp32)=$S/rfsg_lr_decay_c400" \
+  --b "the same, STOP term x5, 200 updates=$S/${arm}_c200" --b "the same, STOP term x5, 400 updates=$S/${arm}_c400" \
+  --b "the 1,500-update start=$S/rfsg_fusion_ppo_c1500" --b "FiLM film_ppo_64_v1 (fp32)=$S/ppo_film_v2_c2000" \
+  --docs docs/results.md --snippet rfsg_stop_coef
+$PY benchmarks/train_curve.py --run "rate decayed (v2)=docs/data/ppo/rfsg_lr_decay" \
+  --run "rate decayed, STOP term x5=docs/data/ppo/$arm" --block 100 --docs docs/results.md --snippet rfsg_stop_coef_curve
