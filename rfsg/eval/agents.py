@@ -64,7 +64,8 @@ class PolicyAgent:
 
     name = "policy"
 
-    def __init__(self, policy, device, deterministic: bool = True, seed: int = 0, sample_moves: bool = False):
+    def __init__(self, policy, device, deterministic: bool = True, seed: int = 0, sample_moves: bool = False,
+                 move_temperature: float = 1.0):
         from rfsg.models.fast import FastPolicy
         from rfsg.models.policy import RFSGPolicy
 
@@ -74,7 +75,7 @@ class PolicyAgent:
                              f"not {type(self.policy).__name__}")
         self.device = device
         self.deterministic = deterministic
-        self.sample_moves = sample_moves
+        self.sample_moves, self.move_temperature = sample_moves, move_temperature
         self.seed = seed
         self.state = None
         self.generator = None
@@ -101,7 +102,7 @@ class PolicyAgent:
                 from rfsg.models.policy import greedy_stop_sampled_moves
 
                 logits, _, self.state = self.policy.forward_step(obs, self.state, self.prev_actions, masks)
-                action = greedy_stop_sampled_moves(logits, self.generator)
+                action = greedy_stop_sampled_moves(logits, self.generator, self.move_temperature)
             else:
                 _, action, _, self.state = self.policy.act(obs, self.state, self.prev_actions, masks,
                                                            deterministic=self.deterministic)
@@ -117,7 +118,8 @@ def make_agent(kind: str, cfg, device=None, policy=None):
         return OracleAgent()
     if policy is None:
         raise ValueError("the policy agent needs a policy: pass --checkpoint PATH")
-    return PolicyAgent(policy, device, cfg.eval.deterministic, cfg.seed, cfg.eval.sample_moves)
+    return PolicyAgent(policy, device, cfg.eval.deterministic, cfg.seed, cfg.eval.sample_moves,
+                       cfg.eval.move_temperature)
 
 
 def load_policy(path, device):

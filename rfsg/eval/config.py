@@ -35,6 +35,9 @@ class EvalConfig:
     probabilities instead (``rfsg.models.policy.greedy_stop_sampled_moves``), seeded by the top-level
     seed. STOP stays greedy. It breaks the loops a greedy policy can fall into; not the official
     protocol (which samples every action, STOP included: ``deterministic: false``)."""
+    move_temperature: float = 1.0
+    """With ``sample_moves``: the moves are drawn from the softmax of their logits / this (below 1 nearer the
+    greedy move, above 1 nearer uniform; PPO with ``ppo.sample_moves`` trains the policy at 1)."""
     spl_interval: Literal["t", "bootstrap"] = "t"
     """95% interval of SPL: Student-t of the mean (clipped to [0, 1]) or percentile bootstrap. SR always uses Wilson."""
     out_dir: str = "outputs/eval"
@@ -60,5 +63,8 @@ class EvalConfig:
         if self.sample_moves and not self.deterministic:
             raise ConfigError("'eval.sample_moves' draws the moves of greedy actions: it needs eval.deterministic=true "
                               "(--sample already draws every action)")
+        if self.move_temperature <= 0 or (self.move_temperature != 1.0 and not self.sample_moves):
+            raise ConfigError(f"'eval.move_temperature' ({self.move_temperature}) must be > 0 and applies to the moves "
+                              "of eval.sample_moves: set eval.sample_moves=true (--sample-moves) or leave it at 1")
         if self.video_fps < 1:
             raise ConfigError(f"'eval.video_fps' must be at least 1, got {self.video_fps}")

@@ -92,6 +92,7 @@ def settings_of(cfg: Config) -> dict:
         "detector": cfg.detector.kind,
         "deterministic": cfg.eval.deterministic,
         "sample_moves": cfg.eval.sample_moves,
+        **({"move_temperature": cfg.eval.move_temperature} if cfg.eval.move_temperature != 1.0 else {}),
         **({"stop_threshold": cfg.model.stop_threshold} if cfg.model.stop_switch else {}),
         "seed": cfg.seed,
     }

@@ -189,6 +189,8 @@ def format_settings(settings: dict) -> str:
     mode = "greedy" if settings["deterministic"] else f"sampled (seed {settings['seed']})"
     if settings.get("sample_moves"):
         mode = f"greedy STOP, sampled moves (seed {settings['seed']})"
+        if settings.get("move_temperature", 1.0) != 1.0:
+            mode = mode[:-1] + f", temperature {settings['move_temperature']:g})"
     if "stop_threshold" in settings:
         mode += f" | STOP switch threshold {settings['stop_threshold']:g}"
     return (f"success distance {settings['success_distance']:g} m | step limit {settings['max_steps']} | "

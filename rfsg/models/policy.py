@@ -125,13 +125,17 @@ def stop_switch_log_probs(logits: torch.Tensor, switch_logit: torch.Tensor, thre
     return torch.cat([F.logsigmoid(s).unsqueeze(-1), moves], dim=-1).to(logits.dtype)
 
 
-def greedy_stop_sampled_moves(logits: torch.Tensor, generator: torch.Generator | None = None) -> torch.Tensor:
+def greedy_stop_sampled_moves(logits: torch.Tensor, generator: torch.Generator | None = None,
+                              temperature: float = 1.0) -> torch.Tensor:
     """(B, A) action logits -> (B,) actions for ``eval.sample_moves``: STOP (action 0) where it is the
-    argmax, elsewhere a move drawn from the softmax over the moves alone. STOP stays the greedy decision
-    (a drawn STOP would end the episode wherever P(STOP) is small but not zero), and a greedy policy's
-    loops (turning in place, pressing FORWARD into a wall for hundreds of steps) are broken."""
+    argmax, elsewhere a move drawn from the softmax over the moves alone (of logits / ``temperature``:
+    ``eval.move_temperature``). STOP stays the greedy decision (a drawn STOP would end the episode wherever
+    P(STOP) is small but not zero), and a greedy policy's loops (turning in place, pressing FORWARD into a
+    wall for hundreds of steps) are broken."""
     probs = torch.softmax(logits.float(), dim=-1)
-    drawn = torch.multinomial(probs[:, 1:], 1, generator=generator).squeeze(-1) + 1  # renormalises itself
+    # at 1 the very draws of the runs measured before the temperature existed
+    weights = probs[:, 1:] if temperature == 1.0 else torch.softmax(logits[:, 1:].float() / temperature, dim=-1)
+    drawn = torch.multinomial(weights, 1, generator=generator).squeeze(-1) + 1  # renormalises itself
     return torch.where(probs.argmax(-1) == 0, torch.zeros_like(drawn), drawn)
 
 

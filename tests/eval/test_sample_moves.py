@@ -34,6 +34,29 @@ def test_stop_stays_greedy_and_moves_follow_their_probabilities():
     assert torch.equal(a, b) and not torch.equal(a, c)
 
 
+@pytest.mark.parametrize("temperature", [0.5, 2.0])
+def test_move_temperature_draws_from_the_tempered_softmax_and_stop_stays_greedy(temperature):
+    """eval.move_temperature: moves 1 / 2 / 3 at probabilities 0.2 / 0.6 / 0.2 (STOP 0 not the argmax) are
+    drawn in proportion to p ** (1 / T), by hand; the row where STOP is the argmax still STOPs."""
+    logits = torch.log(torch.tensor([[0.0, 0.2, 0.6, 0.2], [0.7, 0.1, 0.1, 0.1]]).clamp_min(1e-12))
+    g = torch.Generator().manual_seed(0)
+    draws = torch.stack([greedy_stop_sampled_moves(logits, g, temperature) for _ in range(6000)])
+    assert (draws[:, 1] == 0).all() and (draws[:, 0] != 0).all()
+    w = torch.tensor([0.2, 0.6, 0.2]) ** (1 / temperature)
+    counts = torch.bincount(draws[:, 0], minlength=4)[1:].float() / 6000
+    assert counts.tolist() == pytest.approx((w / w.sum()).tolist(), abs=0.02)
+    # control: at 1 the draws are exactly those of the untempered call, seed for seed
+    one = greedy_stop_sampled_moves(logits.repeat(50, 1), torch.Generator().manual_seed(1), 1.0)
+    assert torch.equal(one, greedy_stop_sampled_moves(logits.repeat(50, 1), torch.Generator().manual_seed(1)))
+
+
+@pytest.mark.parametrize("kwargs", [dict(sample_moves=True, move_temperature=0.0),
+                                    dict(sample_moves=False, move_temperature=0.5)])
+def test_a_move_temperature_without_sampled_moves_or_at_zero_is_named(kwargs):
+    with pytest.raises(ConfigError, match="'eval.move_temperature'"):
+        EvalConfig(**kwargs).validate()
+
+
 def test_sample_moves_needs_greedy_actions():
     with pytest.raises(ConfigError, match="eval.deterministic=true"):
         EvalConfig(deterministic=False, sample_moves=True).validate()
@@ -71,3 +94,17 @@ def test_summary_records_sample_moves_and_the_switch_threshold():
     assert s["sample_moves"] is True and s["stop_threshold"] == 0.15
     assert "greedy STOP, sampled moves" in format_settings(s) and "threshold 0.15" in format_settings(s)
     assert "stop_threshold" not in settings_of(load_config(None, []))
+    assert "move_temperature" not in s and "temperature" not in format_settings(s)
+    tempered = settings_of(load_config(None, ["eval.sample_moves=true", "eval.move_temperature=0.7"]))
+    assert tempered["move_temperature"] == 0.7 and "sampled moves (seed 100, temperature 0.7)" in format_settings(tempered)
+
+
+def test_make_agent_takes_the_move_temperature():
+    from rfsg.config import load_config
+    from rfsg.eval.agents import make_agent
+
+    cfg = load_config(None, ["eval.sample_moves=true", "eval.move_temperature=0.7"])
+    class Logits:  # stands for a torch policy: the fast path's forward_step is all PolicyAgent checks for
+        forward_step = None
+
+    assert make_agent("policy", cfg, "cpu", policy=Logits()).move_temperature == 0.7
