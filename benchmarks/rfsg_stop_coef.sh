@@ -10,12 +10,11 @@ cd "$(dirname "$0")/.."
 source benchmarks/steps.sh
 arm=rfsg_lr_decay_stop5
 train_to configs/ppo/$arm.yaml runs/ppo/$arm 400
-for k in 200 400; do
-  val_moves runs/ppo/$arm/ckpt/ckpt.$(printf %07d $k).pt ${arm}_c$k 101,1,2 easy,medium
-done
+val_moves runs/ppo/$arm/ckpt/ckpt.0000400.pt ${arm}_c400 101,1,2 easy,medium
 keep_curve runs/ppo/$arm docs/data/ppo/$arm
 $PY benchmarks/paired_comparison.py --seeds 101,1,2 --outcomes --a "rfsg_ppo_64_v2 (rate decayed, 400 updates, fp32)=$S/rfsg_lr_decay_c400" \
-  --b "the same, STOP term x5, 200 updates=$S/${arm}_c200" --b "the same, STOP term x5, 400 updates=$S/${arm}_c400" \
+  --b "the same with the STOP term x5 (train.stop_coef 5)=$S/${arm}_c400" \
+  --b "the same with the encoder at 0.1 (session 19)=$S/rfsg_lr_decay_encoder01_c400" \
   --b "the 1,500-update start=$S/rfsg_fusion_ppo_c1500" --b "FiLM film_ppo_64_v1 (fp32)=$S/ppo_film_v2_c2000" \
   --docs docs/results.md --snippet rfsg_stop_coef
 $PY benchmarks/train_curve.py --run "rate decayed (v2)=docs/data/ppo/rfsg_lr_decay" \
