@@ -28,5 +28,5 @@ $PY benchmarks/train_curve.py --run "rate decayed (v2)=docs/data/ppo/rfsg_lr_dec
 val_moves runs/ppo/rfsg_lr_decay_stop02/ckpt/ckpt.0000400.pt rfsg_lr_decay_stop02_c400 3,4 easy,medium
 $PY benchmarks/paired_comparison.py --seeds 101,1,2,3,4 --outcomes --a "rfsg_ppo_64_v2 (fp32)=$S/rfsg_lr_decay_c400" \
   --b "the same with the STOP term x0.2=$B" --docs docs/results.md --snippet rfsg_stop02_seeds5
-# The end of the dose: the term off (configs/ppo/rfsg_lr_decay_stop0.yaml; trained in session 20, measured when run)
+# The end of the dose: the term off (configs/ppo/rfsg_lr_decay_stop0.yaml; started in session 20)
 train_to configs/ppo/rfsg_lr_decay_stop0.yaml runs/ppo/rfsg_lr_decay_stop0 400
