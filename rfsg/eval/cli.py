@@ -113,15 +113,17 @@ def _diagnose(args) -> int:
     episodes = select_episodes(cfg)
     agent = PolicyAgent(policy, cfg.device) if policy is not None else ExpertAgent()
     figures, traces = diagnose(agent, run_config(cfg).env, episodes, probe_episodes=args.probe_episodes,
-                               seed=cfg.seed, detector_cfg=cfg.detector, sample_moves=cfg.eval.sample_moves)
+                               seed=cfg.seed, detector_cfg=cfg.detector, sample_moves=cfg.eval.sample_moves,
+                               move_temperature=cfg.eval.move_temperature)
     name = args.checkpoint or "expert"
-    moves = f" | greedy STOP, sampled moves (seed {cfg.seed})" if cfg.eval.sample_moves else ""
+    tempered = f", temperature {cfg.eval.move_temperature:g}" if cfg.eval.move_temperature != 1.0 else ""
+    moves = f" | greedy STOP, sampled moves (seed {cfg.seed}{tempered})" if cfg.eval.sample_moves else ""
     print(format_report(figures, f"rfsg diagnose: {name} | {cfg.eval.split} {cfg.eval.difficulty} | "
                                  f"{len(episodes)} episodes{moves}"))
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         payload = {"checkpoint": args.checkpoint, "split": cfg.eval.split, "difficulty": cfg.eval.difficulty,
-                   "sample_moves": cfg.eval.sample_moves, "seed": cfg.seed,
+                   "sample_moves": cfg.eval.sample_moves, "move_temperature": cfg.eval.move_temperature, "seed": cfg.seed,
                    "success_distance": cfg.env.success_distance, "overrides": args.overrides,
                    "figures": figures, "episodes": [t.__dict__ for t in traces]}
         Path(args.json).write_text(json.dumps(payload, indent=1, default=float))

@@ -115,17 +115,17 @@ class EpisodeTrace:
     final_in_view: bool = False
 
 
-def trace_episode(agent, env, episode, moves_generator=None) -> EpisodeTrace:
+def trace_episode(agent, env, episode, moves_generator=None, move_temperature: float = 1.0) -> EpisodeTrace:
     """Play ``agent`` greedily on ``episode`` and record every step (see the module doc); with a torch
-    ``moves_generator``, greedy STOP and sampled moves as ``rfsg eval --sample-moves`` draws them
-    (:func:`rfsg.models.policy.greedy_stop_sampled_moves`), so that the same seed plays the same episodes."""
+    ``moves_generator``, greedy STOP and sampled moves (at ``move_temperature``) as ``rfsg eval --sample-moves``
+    draws them (:func:`rfsg.models.policy.greedy_stop_sampled_moves`), so that the same seed plays the same episodes."""
     sim = env.unwrapped
     obs, info = env.reset(options={"episode": episode})
     agent.reset()
     t = EpisodeTrace(episode.episode_id)
     while True:
         p = agent.probs(obs, sim)
-        action = int(np.argmax(p)) if moves_generator is None else _sampled_move(p, moves_generator)
+        action = int(np.argmax(p)) if moves_generator is None else _sampled_move(p, moves_generator, move_temperature)
         t.p_stop.append(float(p[STOP]))
         t.actions.append(action)
         t.expert.append(int(info["expert_action"]))
@@ -145,12 +145,13 @@ def trace_episode(agent, env, episode, moves_generator=None) -> EpisodeTrace:
             return t
 
 
-def _sampled_move(p: np.ndarray, generator) -> int:
+def _sampled_move(p: np.ndarray, generator, temperature: float = 1.0) -> int:
     import torch
 
     from rfsg.models.policy import greedy_stop_sampled_moves
 
-    return int(greedy_stop_sampled_moves(torch.log(torch.as_tensor(p, dtype=torch.float32))[None], generator)[0])
+    logits = torch.log(torch.as_tensor(p, dtype=torch.float32))[None]
+    return int(greedy_stop_sampled_moves(logits, generator, temperature)[0])
 
 
 def _place(env, pose) -> dict:
@@ -373,10 +374,10 @@ def verdict(f: dict) -> str:
 
 
 def diagnose(agent, env_cfg, episodes, *, probe_episodes: int = 50, seed: int = 0, detector_cfg=None,
-             progress=None, sample_moves: bool = False) -> tuple[dict, list[EpisodeTrace]]:
+             progress=None, sample_moves: bool = False, move_temperature: float = 1.0) -> tuple[dict, list[EpisodeTrace]]:
     """Trace ``agent`` on ``episodes`` and probe the first ``probe_episodes``; -> (figures, traces).
     ``sample_moves``: the traces take greedy STOP and moves drawn from a generator seeded with ``seed``
-    (the probes stay greedy)."""
+    at ``move_temperature`` (the probes stay greedy)."""
     import torch
 
     from rfsg.envs.vector import _make_env
@@ -388,7 +389,7 @@ def diagnose(agent, env_cfg, episodes, *, probe_episodes: int = 50, seed: int = 
         env.reset(seed=seed)
         traces, probes = [], []
         for i, ep in enumerate(episodes):
-            traces.append(trace_episode(agent, env, ep, generator))
+            traces.append(trace_episode(agent, env, ep, generator, move_temperature))
             if i < probe_episodes:
                 probes.append(probe_episode(agent, env, ep))
             if progress:

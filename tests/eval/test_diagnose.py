@@ -156,18 +156,20 @@ def test_verdict_names_episodes_that_run_out_of_steps():
     assert "runs out of steps" not in verdict({**f, "step_limit": 15})
 
 
-def test_sampled_moves_play_the_episodes_rfsg_eval_plays_with_the_same_seed(tmp_path):
-    """rfsg diagnose --sample-moves --seed S draws the moves as rfsg eval --sample-moves --seed S does: the
-    shipped FiLM agent's episodes come out the same, step for step; greedy they do not (the control)."""
+@pytest.mark.parametrize("tempered", [[], ["eval.move_temperature=0.5"]])
+def test_sampled_moves_play_the_episodes_rfsg_eval_plays_with_the_same_seed(tmp_path, tempered):
+    """rfsg diagnose --sample-moves --seed S draws the moves as rfsg eval --sample-moves --seed S does, at
+    the same eval.move_temperature too: the shipped FiLM agent's episodes come out the same, step for step;
+    greedy they do not (the control)."""
     from rfsg.cli import main
     from rfsg.eval.metrics import read_csv
 
     ckpt = "rfsg/data/checkpoints/film_grounded_64_v2.pt"
     common = ["--checkpoint", ckpt, "--split", "val", "--difficulty", "easy", "--episodes", "3", "--seed", "7"]
-    assert main(["eval", *common, "--num-envs", "1", "--sample-moves", "--out", str(tmp_path / "eval")]) == 0
+    assert main(["eval", *common, "--num-envs", "1", "--sample-moves", "--out", str(tmp_path / "eval"), *tempered]) == 0
     evaluated = {r.episode_id: r for r in read_csv(tmp_path / "eval" / "episodes.csv")}
     traces = {}
-    for kind, flags in (("moves", ["--sample-moves"]), ("greedy", [])):
+    for kind, flags in (("moves", ["--sample-moves", *tempered]), ("greedy", [])):
         out = tmp_path / f"{kind}.json"
         assert main(["diagnose", *common, *flags, "--probe-episodes", "1", "--json", str(out)]) == 0
         traces[kind] = {e["episode_id"]: e for e in json.loads(out.read_text())["episodes"]}
