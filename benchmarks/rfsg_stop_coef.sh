@@ -2,31 +2,30 @@
 # Issue 23, session 20: rfsg_ppo_64_v2's run (configs/ppo/rfsg_lr_decay.yaml: the 1,500-update checkpoint, 400
 # updates with the rate decayed to 0) again with the supervision loss's STOP term weighted 5 times
 # (configs/ppo/rfsg_lr_decay_stop5.yaml, train.stop_coef), because v2 stops wrongly more often than FiLM, and
-# then, since that raised the wrong STOPs, at a fifth (rfsg_lr_decay_stop02.yaml). Their
+# then, since that raised the wrong STOPs, at a fifth (rfsg_lr_decay_stop02.yaml) and off (rfsg_lr_decay_stop0.yaml). Their
 # checkpoints on the 100 val easy + medium episodes, greedy STOP at 0.5 and sampled moves, three seeds, paired
 # against v2's fp32 checkpoint with the shares of wrong STOPs and of runs that never STOP. Needs
 # benchmarks/rfsg_lr_decay.sh's val runs. Resumable: a finished step is skipped.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source benchmarks/steps.sh
-for arm in rfsg_lr_decay_stop5 rfsg_lr_decay_stop02; do
+for arm in rfsg_lr_decay_stop5 rfsg_lr_decay_stop02 rfsg_lr_decay_stop0; do
   train_to configs/ppo/$arm.yaml runs/ppo/$arm 400
   val_moves runs/ppo/$arm/ckpt/ckpt.0000400.pt ${arm}_c400 101,1,2 easy,medium
   keep_curve runs/ppo/$arm docs/data/ppo/$arm
 done
-A=$S/rfsg_lr_decay_stop5_c400 B=$S/rfsg_lr_decay_stop02_c400
+A=$S/rfsg_lr_decay_stop5_c400 B=$S/rfsg_lr_decay_stop02_c400 Z=$S/rfsg_lr_decay_stop0_c400
 $PY benchmarks/paired_comparison.py --seeds 101,1,2 --outcomes --a "rfsg_ppo_64_v2 (rate decayed, 400 updates, fp32)=$S/rfsg_lr_decay_c400" \
   --b "the same with the STOP term x5 (train.stop_coef 5)=$A" --b "the same with the STOP term x0.2=$B" \
-  --b "the same with the encoder at 0.1 (session 19)=$S/rfsg_lr_decay_encoder01_c400" \
+  --b "the same with the STOP term off (x0)=$Z" --b "the same with the encoder at 0.1 (session 19)=$S/rfsg_lr_decay_encoder01_c400" \
   --b "the 1,500-update start=$S/rfsg_fusion_ppo_c1500" --b "FiLM film_ppo_64_v1 (fp32)=$S/ppo_film_v2_c2000" \
   --docs docs/results.md --snippet rfsg_stop_coef
 $PY benchmarks/train_curve.py --run "rate decayed (v2)=docs/data/ppo/rfsg_lr_decay" \
   --run "rate decayed, STOP term x5=docs/data/ppo/rfsg_lr_decay_stop5" \
-  --run "rate decayed, STOP term x0.2=docs/data/ppo/rfsg_lr_decay_stop02" --block 100 --docs docs/results.md --snippet rfsg_stop_coef_curve
+  --run "rate decayed, STOP term x0.2=docs/data/ppo/rfsg_lr_decay_stop02" \
+  --run "rate decayed, STOP term off=docs/data/ppo/rfsg_lr_decay_stop0" --block 100 --docs docs/results.md --snippet rfsg_stop_coef_curve
 # The term at a fifth was above v2 in SR and below it in wrong STOPs, both within noise, over three seeds: seeds 3
 # and 4 added (decided after seeing the three-seed table), against v2's five
 val_moves runs/ppo/rfsg_lr_decay_stop02/ckpt/ckpt.0000400.pt rfsg_lr_decay_stop02_c400 3,4 easy,medium
 $PY benchmarks/paired_comparison.py --seeds 101,1,2,3,4 --outcomes --a "rfsg_ppo_64_v2 (fp32)=$S/rfsg_lr_decay_c400" \
   --b "the same with the STOP term x0.2=$B" --docs docs/results.md --snippet rfsg_stop02_seeds5
-# The end of the dose: the term off (configs/ppo/rfsg_lr_decay_stop0.yaml; started in session 20)
-train_to configs/ppo/rfsg_lr_decay_stop0.yaml runs/ppo/rfsg_lr_decay_stop0 400
