@@ -59,12 +59,4 @@ $PY benchmarks/train_curve.py --run "RFSG from the fitted fusions, expert-labell
 N=rfsg_ppo_64_v1; C=$(retired $N ca882db)
 split_table rfsg_ppo rfsg_grounded_64_v1=rfsg_grounded_64_v1 $N=$N film_ppo_64_v1=film_ppo_64_v1
 # What the scene graph does in it: the same val episodes and seed with F_env zeroed, and F_env's share of the compression
-val_moves $C rfsg_ppo_64_v1_graph_zero 101 easy,medium model.graph_zero=true
-val_moves $C rfsg_ppo_64_v1 101 easy,medium
-$PY benchmarks/paired_comparison.py --seeds 101 --a "rfsg_ppo_64_v1=$S/rfsg_ppo_64_v1" \
-  --b "the same, scene graph zeroed=$S/rfsg_ppo_64_v1_graph_zero" --b "the fp32 training checkpoint=$S/rfsg_fusion_ppo_c350" \
-  --docs docs/results.md --snippet rfsg_ppo_graph
-[ -f docs/data/graph_effect_$N.json ] || OMP_NUM_THREADS=1 $PY benchmarks/graph_effect.py --checkpoint $C --split val \
-  --difficulty easy --num-envs 1 --json docs/data/graph_effect_$N.json
-diagnose_moves $C ${N}_moves
-PYTHON=$PY benchmarks/diagnose_docs.sh
+graph_check $C $N $S/rfsg_fusion_ppo_c350 rfsg_ppo_graph

@@ -47,22 +47,9 @@ split_table rfsg_ppo_v2 rfsg_ppo_64_v1=rfsg_ppo_64_v1 $N=$N film_ppo_64_v1=film_
 $PY benchmarks/card_figures.py --docs
 # The fp16 file against its fp32 training checkpoint, and what the scene graph does in it (F_env zeroed on the
 # same episodes and seed; F_env's share of the compression)
-val_moves $C rfsg_ppo_64_v2 101 easy,medium
-val_moves $C rfsg_ppo_64_v2_graph_zero 101 easy,medium model.graph_zero=true
-$PY benchmarks/paired_comparison.py --seeds 101 --a "rfsg_ppo_64_v2=$S/rfsg_ppo_64_v2" \
-  --b "the same, scene graph zeroed=$S/rfsg_ppo_64_v2_graph_zero" --b "the fp32 training checkpoint=$S/rfsg_lr_decay_c400" \
-  --docs docs/results.md --snippet rfsg_ppo_v2_graph
-[ -f docs/data/graph_effect_$N.json ] || OMP_NUM_THREADS=1 $PY benchmarks/graph_effect.py --checkpoint $C --split val \
-  --difficulty easy --num-envs 1 --json docs/data/graph_effect_$N.json
-diagnose_moves $C ${N}_moves
-PYTHON=$PY benchmarks/diagnose_docs.sh
+graph_check $C $N $S/rfsg_lr_decay_c400 rfsg_ppo_v2_graph
 # Its STOP threshold: 0.65 against the shipped 0.5 on the same three seeds (the fp32 checkpoint)
-F=$S/rfsg_lr_decay_c400; a=(); b=()
-for s in 101 1 2; do for d in easy medium; do
-  w=$F/t0.65_moves_s${s}_$d
-  [ -f $w/episodes.csv ] || OMP_NUM_THREADS=1 $RFSG eval --checkpoint runs/ppo/rfsg_lr_decay/ckpt/ckpt.0000400.pt --split val \
-    --difficulty $d --num-envs 1 --sample-moves --seed $s --out $w model.stop_threshold=0.65
-  a+=($F/t0.5_moves_s${s}_$d/episodes.csv); b+=($w/episodes.csv)
-done; done
-$PY benchmarks/paired_comparison.py --a "STOP threshold 0.5 (shipped)=$(IFS=,; echo "${a[*]}")" --b "0.65=$(IFS=,; echo "${b[*]}")" \
+val_moves_at 0.65 runs/ppo/rfsg_lr_decay/ckpt/ckpt.0000400.pt rfsg_lr_decay_c400 101,1,2 easy,medium
+$PY benchmarks/paired_comparison.py --a "STOP threshold 0.5 (shipped)=$(moves_csvs 0.5 rfsg_lr_decay_c400 101,1,2 easy,medium)" \
+  --b "0.65=$(moves_csvs 0.65 rfsg_lr_decay_c400 101,1,2 easy,medium)" \
   --docs docs/results.md --snippet rfsg_v2_threshold

@@ -3,6 +3,8 @@
 # val_moves CHECKPOINT NAME SEEDS DIFFICULTIES [OVERRIDES...]: val runs with greedy STOP at 0.5 and sampled moves,
 #   into the folders benchmarks/stop_threshold.py and paired_comparison.py read
 #   (docs/data/stop_threshold/NAME/t0.5_moves_sS_D), e.g. val_moves C.pt film 101,1,2 easy,medium.
+# val_moves_at THRESHOLD CHECKPOINT NAME SEEDS DIFFICULTIES [OVERRIDES...]: the same at another STOP threshold
+#   (NAME/tTHRESHOLD_moves_sS_D); moves_csvs THRESHOLD NAME SEEDS DIFFICULTIES: those runs' CSVs, comma-joined.
 # train_to CONFIG RUN_DIR UPDATES: rfsg train until RUN_DIR holds that update's checkpoint (8 envs x 64 steps
 #   = 512 frames an update), resuming a killed run.
 # ship RUN_CHECKPOINT NAME COMMAND NAMED FLOOR: rfsg snapshot of RUN_CHECKPOINT to rfsg/data/checkpoints/NAME.pt
@@ -15,17 +17,26 @@
 # retired NAME COMMIT: the path of a retired shipped checkpoint, restored from git into runs/retired/ when missing.
 # diagnose_moves CHECKPOINT NAME: rfsg diagnose with sampled moves (seed 101, 20 probe episodes) on val easy and
 #   medium, into docs/data/diagnose/NAME.val_D.json.gz.
+# graph_check CHECKPOINT NAME FP32_FOLDER SNIPPET: what the scene graph does in a shipped agent: its val runs (seed
+#   101, easy and medium) intact and with F_env zeroed, paired with its fp32 training checkpoint's (FP32_FOLDER) into
+#   docs/results.md's SNIPPET, F_env's share of the compression (graph_effect.py), and its diagnose rows.
 PY=${PYTHON:-python}
 RFSG=${RFSG:-rfsg}
 S=docs/data/stop_threshold
 export PYTHONUNBUFFERED=1
-val_moves() {
-  local ck=$1 name=$2 seeds=$3 diffs=$4; shift 4
+val_moves() { val_moves_at 0.5 "$@"; }
+val_moves_at() {
+  local t=$1 ck=$2 name=$3 seeds=$4 diffs=$5; shift 5
   for s in ${seeds//,/ }; do for d in ${diffs//,/ }; do
-    local w=docs/data/stop_threshold/$name/t0.5_moves_s${s}_$d
+    local w=$S/$name/t${t}_moves_s${s}_$d
     [ -f $w/episodes.csv ] || OMP_NUM_THREADS=1 $RFSG eval --checkpoint $ck --split val --difficulty $d --num-envs 1 \
-      --sample-moves --seed $s --out $w model.stop_threshold=0.5 "$@"
+      --sample-moves --seed $s --out $w model.stop_threshold=$t "$@"
   done; done
+}
+moves_csvs() {
+  local t=$1 name=$2 seeds=$3 diffs=$4 out=()
+  for s in ${seeds//,/ }; do for d in ${diffs//,/ }; do out+=($S/$name/t${t}_moves_s${s}_$d/episodes.csv); done; done
+  (IFS=,; echo "${out[*]}")
 }
 train_to() {
   [ -f $2/ckpt/ckpt.$(printf %07d "$3").pt ] && return
@@ -69,4 +80,15 @@ split_table() {
 }
 keep_curve() {
   [ -f $2/metrics.jsonl ] || { mkdir -p $2 && cp $1/metrics.jsonl $2/; }
+}
+graph_check() {
+  local c=$1 n=$2
+  val_moves $c $n 101 easy,medium
+  val_moves $c ${n}_graph_zero 101 easy,medium model.graph_zero=true
+  $PY benchmarks/paired_comparison.py --seeds 101 --a "$n=$S/$n" --b "the same, scene graph zeroed=$S/${n}_graph_zero" \
+    --b "the fp32 training checkpoint=$3" --docs docs/results.md --snippet $4
+  [ -f docs/data/graph_effect_$n.json ] || OMP_NUM_THREADS=1 $PY benchmarks/graph_effect.py --checkpoint $c --split val \
+    --difficulty easy --num-envs 1 --json docs/data/graph_effect_$n.json
+  diagnose_moves $c ${n}_moves
+  PYTHON=$PY benchmarks/diagnose_docs.sh
 }

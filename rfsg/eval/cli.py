@@ -108,6 +108,7 @@ def _diagnose(args) -> int:
 
     from rfsg.eval.diagnose import ExpertAgent, PolicyAgent, diagnose, format_report
     from rfsg.eval.evaluate import resolve_config, run_config, select_episodes
+    from rfsg.eval.metrics import sampled_moves_mode
 
     cfg, policy = resolve_config(args)
     episodes = select_episodes(cfg)
@@ -116,8 +117,7 @@ def _diagnose(args) -> int:
                                seed=cfg.seed, detector_cfg=cfg.detector, sample_moves=cfg.eval.sample_moves,
                                move_temperature=cfg.eval.move_temperature)
     name = args.checkpoint or "expert"
-    tempered = f", temperature {cfg.eval.move_temperature:g}" if cfg.eval.move_temperature != 1.0 else ""
-    moves = f" | greedy STOP, sampled moves (seed {cfg.seed}{tempered})" if cfg.eval.sample_moves else ""
+    moves = f" | {sampled_moves_mode(cfg.seed, cfg.eval.move_temperature)}" if cfg.eval.sample_moves else ""
     print(format_report(figures, f"rfsg diagnose: {name} | {cfg.eval.split} {cfg.eval.difficulty} | "
                                  f"{len(episodes)} episodes{moves}"))
     if args.json:

@@ -185,12 +185,16 @@ def _cell(value, ci) -> str:
     return f"{_pct(value)} {band}"
 
 
+def sampled_moves_mode(seed: int, temperature: float = 1.0) -> str:
+    """How ``eval.sample_moves`` acts, as the eval table and ``rfsg diagnose`` both print it."""
+    draws = [f"seed {seed}"] + ([f"temperature {temperature:g}"] if temperature != 1.0 else [])
+    return f"greedy STOP, sampled moves ({', '.join(draws)})"
+
+
 def format_settings(settings: dict) -> str:
     mode = "greedy" if settings["deterministic"] else f"sampled (seed {settings['seed']})"
     if settings.get("sample_moves"):
-        mode = f"greedy STOP, sampled moves (seed {settings['seed']})"
-        if settings.get("move_temperature", 1.0) != 1.0:
-            mode = mode[:-1] + f", temperature {settings['move_temperature']:g})"
+        mode = sampled_moves_mode(settings["seed"], settings.get("move_temperature", 1.0))
     if "stop_threshold" in settings:
         mode += f" | STOP switch threshold {settings['stop_threshold']:g}"
     return (f"success distance {settings['success_distance']:g} m | step limit {settings['max_steps']} | "

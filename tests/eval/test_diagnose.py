@@ -157,21 +157,25 @@ def test_verdict_names_episodes_that_run_out_of_steps():
 
 
 @pytest.mark.parametrize("tempered", [[], ["eval.move_temperature=0.5"]])
-def test_sampled_moves_play_the_episodes_rfsg_eval_plays_with_the_same_seed(tmp_path, tempered):
+def test_sampled_moves_play_the_episodes_rfsg_eval_plays_with_the_same_seed(tmp_path, capsys, tempered):
     """rfsg diagnose --sample-moves --seed S draws the moves as rfsg eval --sample-moves --seed S does, at
     the same eval.move_temperature too: the shipped FiLM agent's episodes come out the same, step for step;
-    greedy they do not (the control)."""
+    greedy they do not (the control). Both print the mode in the same words."""
     from rfsg.cli import main
     from rfsg.eval.metrics import read_csv
 
     ckpt = "rfsg/data/checkpoints/film_grounded_64_v2.pt"
     common = ["--checkpoint", ckpt, "--split", "val", "--difficulty", "easy", "--episodes", "3", "--seed", "7"]
     assert main(["eval", *common, "--num-envs", "1", "--sample-moves", "--out", str(tmp_path / "eval"), *tempered]) == 0
+    mode = "greedy STOP, sampled moves (seed 7" + (", temperature 0.5)" if tempered else ")")
+    assert mode in capsys.readouterr().out
     evaluated = {r.episode_id: r for r in read_csv(tmp_path / "eval" / "episodes.csv")}
     traces = {}
     for kind, flags in (("moves", ["--sample-moves", *tempered]), ("greedy", [])):
         out = tmp_path / f"{kind}.json"
         assert main(["diagnose", *common, *flags, "--probe-episodes", "1", "--json", str(out)]) == 0
+        header = capsys.readouterr().out.splitlines()[0]
+        assert (mode in header) == (kind == "moves") and header.startswith("rfsg diagnose:")
         traces[kind] = {e["episode_id"]: e for e in json.loads(out.read_text())["episodes"]}
     assert set(traces["moves"]) == set(evaluated)
     for eid, r in evaluated.items():
