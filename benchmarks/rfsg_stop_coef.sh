@@ -29,3 +29,17 @@ $PY benchmarks/train_curve.py --run "rate decayed (v2)=docs/data/ppo/rfsg_lr_dec
 val_moves runs/ppo/rfsg_lr_decay_stop02/ckpt/ckpt.0000400.pt rfsg_lr_decay_stop02_c400 3,4 easy,medium
 $PY benchmarks/paired_comparison.py --seeds 101,1,2,3,4 --outcomes --a "rfsg_ppo_64_v2 (fp32)=$S/rfsg_lr_decay_c400" \
   --b "the same with the STOP term x0.2=$B" --docs docs/results.md --snippet rfsg_stop02_seeds5
+# Session 21: the term off over five seeds too (3 and 4 decided after its three-seed table), and at STOP threshold
+# 0.3, since it runs to the step limit twice as often as v2; then where each arm's misses end
+Z0=runs/ppo/rfsg_lr_decay_stop0/ckpt/ckpt.0000400.pt
+val_moves $Z0 rfsg_lr_decay_stop0_c400 3,4 easy,medium
+val_moves_at 0.3 $Z0 rfsg_lr_decay_stop0_c400 101,1,2,3,4 easy,medium
+$PY benchmarks/paired_comparison.py --outcomes --a "rfsg_ppo_64_v2 (fp32)=$(moves_csvs 0.5 rfsg_lr_decay_c400 101,1,2,3,4 easy,medium)" \
+  --b "the same with the STOP term off=$(moves_csvs 0.5 rfsg_lr_decay_stop0_c400 101,1,2,3,4 easy,medium)" \
+  --b "the same with the STOP term off, threshold 0.3=$(moves_csvs 0.3 rfsg_lr_decay_stop0_c400 101,1,2,3,4 easy,medium)" \
+  --b "the same with the STOP term x0.2=$(moves_csvs 0.5 rfsg_lr_decay_stop02_c400 101,1,2,3,4 easy,medium)" \
+  --docs docs/results.md --snippet rfsg_stop0_seeds5
+$PY benchmarks/miss_distances.py --seeds 101,1,2 --agent "rfsg_ppo_64_v2 (fp32)=$S/rfsg_lr_decay_c400" \
+  --agent "FiLM film_ppo_64_v1 (fp32)=$S/ppo_film_v2_c2000" --agent "STOP term x5=$A" --agent "STOP term x0.2=$B" \
+  --agent "STOP term off=$Z" --agent "STOP term off, threshold 0.3=$(moves_csvs 0.3 rfsg_lr_decay_stop0_c400 101,1,2 easy,medium)" \
+  --docs docs/results.md --snippet rfsg_stop_misses
