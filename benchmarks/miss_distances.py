@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rfsg.bench.docs import labelled, write_block
+from rfsg.bench.docs import write_block
 from rfsg.eval.metrics import read_csv
 
 END = "<!-- /miss_distances -->"
@@ -81,13 +81,7 @@ def main(argv=None) -> int:
     spec = importlib.util.spec_from_file_location("paired_comparison", Path(__file__).with_name("paired_comparison.py"))
     paired = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(paired)
-    rows = []
-    for spec_ in args.agent:
-        label, value = labelled(spec_, "CSV,CSV,... or FOLDER")
-        csvs = (paired.sweep_csvs(value, args.threshold, [int(s) for s in args.seeds.split(",")],
-                                  args.difficulties.split(",")) if Path(value).is_dir()
-                else [c for c in value.split(",") if c])
-        rows.append((label, misses(csvs, args.near)))
+    rows = [(label, misses(csvs, args.near)) for label, csvs in (paired.agent_csvs(a, args) for a in args.agent)]
     text = table(rows, args.near)
     print(text)
     if args.docs:

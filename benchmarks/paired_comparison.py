@@ -43,6 +43,15 @@ def sweep_csvs(folder: str, threshold: float, seeds: list[int], difficulties: li
     return [str(sweep.run_dir(Path(folder), threshold, d, s) / "episodes.csv") for s in seeds for d in difficulties]
 
 
+def agent_csvs(spec: str, args) -> tuple[str, list[str]]:
+    """LABEL=CSV,CSV,... or LABEL=FOLDER (its runs at ``args.threshold`` for ``args.seeds`` on
+    ``args.difficulties``) -> (label, the CSVs)."""
+    label, value = labelled(spec, "CSV,CSV,... or FOLDER")
+    if Path(value).is_dir():
+        return label, sweep_csvs(value, args.threshold, [int(s) for s in args.seeds.split(",")], args.difficulties.split(","))
+    return label, [c for c in value.split(",") if c]
+
+
 def per_episode(csvs: list[str]) -> dict[str, dict[str, float]]:
     """-> {episode_id: {"sr", "spl", "wrong_stop", "no_stop", "runs"}}: each episode's mean over the runs that hold it."""
     runs: dict[str, list] = defaultdict(list)
@@ -107,11 +116,7 @@ def main(argv=None) -> int:
     p.add_argument("--snippet", default="comparison")
     args = p.parse_args(argv)
     def side(spec):
-        label, value = labelled(spec, "CSV,CSV,... or FOLDER")
-        if Path(value).is_dir():
-            csvs = sweep_csvs(value, args.threshold, [int(s) for s in args.seeds.split(",")], args.difficulties.split(","))
-        else:
-            csvs = [c for c in value.split(",") if c]
+        label, csvs = agent_csvs(spec, args)
         return label, per_episode(csvs)
 
     label_a, a = side(args.a)

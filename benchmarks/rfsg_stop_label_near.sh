@@ -1,0 +1,29 @@
+#!/bin/bash
+# Issue 23, session 21: rfsg_ppo_64_v2's run (configs/ppo/rfsg_lr_decay.yaml) again with the switch's STOP label
+# positive only inside the success radius, within 0.5 m and 0.75 m (configs/ppo/rfsg_lr_decay_near05.yaml,
+# rfsg_lr_decay_near075.yaml, env.stop_label_distance), because v2's wrong STOPs sit just outside the radius
+# (benchmarks/miss_distances.py). Their 400-update checkpoints on the 100 val easy + medium episodes, greedy STOP
+# at 0.5 and sampled moves, five seeds, paired against v2's fp32 checkpoint with the shares of wrong STOPs and of
+# runs that never STOP, and where their misses end. Needs benchmarks/rfsg_lr_decay.sh's and rfsg_stop_coef.sh's
+# val runs. Resumable: a finished step is skipped.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source benchmarks/steps.sh
+for arm in rfsg_lr_decay_near05 rfsg_lr_decay_near075; do
+  train_to configs/ppo/$arm.yaml runs/ppo/$arm 400
+  val_moves runs/ppo/$arm/ckpt/ckpt.0000400.pt ${arm}_c400 101,1,2,3,4 easy,medium
+  keep_curve runs/ppo/$arm docs/data/ppo/$arm
+done
+c5() { moves_csvs ${2:-0.5} $1 101,1,2,3,4 easy,medium; }
+$PY benchmarks/paired_comparison.py --outcomes --a "rfsg_ppo_64_v2 (fp32)=$(c5 rfsg_lr_decay_c400)" \
+  --b "the same with the STOP label within 0.5 m=$(c5 rfsg_lr_decay_near05_c400)" \
+  --b "the same with the STOP label within 0.75 m=$(c5 rfsg_lr_decay_near075_c400)" \
+  --b "the same with the STOP term off, threshold 0.3=$(c5 rfsg_lr_decay_stop0_c400 0.3)" \
+  --docs docs/results.md --snippet rfsg_stop_label_near
+$PY benchmarks/miss_distances.py --seeds 101,1,2,3,4 --agent "rfsg_ppo_64_v2 (fp32)=$S/rfsg_lr_decay_c400" \
+  --agent "STOP label within 0.5 m=$S/rfsg_lr_decay_near05_c400" --agent "STOP label within 0.75 m=$S/rfsg_lr_decay_near075_c400" \
+  --agent "STOP term off, threshold 0.3=$(c5 rfsg_lr_decay_stop0_c400 0.3)" --docs docs/results.md --snippet rfsg_stop_label_near_misses
+$PY benchmarks/train_curve.py --run "rate decayed (v2)=docs/data/ppo/rfsg_lr_decay" \
+  --run "STOP label within 0.5 m=docs/data/ppo/rfsg_lr_decay_near05" \
+  --run "STOP label within 0.75 m=docs/data/ppo/rfsg_lr_decay_near075" --block 100 --docs docs/results.md \
+  --snippet rfsg_stop_label_near_curve
