@@ -29,9 +29,10 @@ $PY benchmarks/diagnose_table.py --docs docs/results.md --snippet ppo \
   --row "$(d "film_grounded_64_v2 (the start), greedy STOP + sampled moves (seed 101)" film_grounded_64_v2_moves)" \
   --row "$(d "film_ppo_64_v1 (PPO, 1,024,000 frames), greedy STOP + sampled moves (seed 101)" film_ppo_64_v1_moves)" \
   --row "$(d "rfsg_ppo_64_v1 (fusions fitted to film_ppo_64_v1, then PPO, 179,200 frames), the same (seed 101)" rfsg_ppo_64_v1_moves)" \
-  --row "$(d "rfsg_ppo_64_v2 (the same run to 1,500 updates, then 400 with the rate decayed, 972,800 frames), the same (seed 101)" rfsg_ppo_64_v2_moves)" >/dev/null
+  --row "$(d "rfsg_ppo_64_v2 (the same run to 1,500 updates, then 400 with the rate decayed, 972,800 frames), the same (seed 101)" rfsg_ppo_64_v2_moves)" \
+  --row "$(d "rfsg_ppo_64_v3 (the same, its last 400 updates with the STOP label within 0.5 m), the same (seed 101)" rfsg_ppo_64_v3_moves)" >/dev/null
 $PY benchmarks/diagnose_table.py --docs README.md --snippet readme --verdicts \
   --row "$(d "FiLM film_ppo_64_v1 (val easy + medium, greedy STOP + sampled moves)" film_ppo_64_v1_moves)" \
   --row "$(d "FiLM film_grounded_64_v2 (val easy + medium, greedy)" film_grounded_64_v2)" \
-  --row "$(d "RFSG rfsg_ppo_64_v2 (val easy + medium, greedy STOP + sampled moves)" rfsg_ppo_64_v2_moves)" \
+  --row "$(d "RFSG rfsg_ppo_64_v3 (val easy + medium, greedy STOP + sampled moves)" rfsg_ppo_64_v3_moves)" \
   --row "$(d "FiLM film_pt_il_64_v1 (val easy + medium, greedy)" snapshot)"

@@ -36,15 +36,15 @@ for seeds in 101,1,2 101,1,2,3,4; do
   $PY benchmarks/paired_comparison.py --seeds $seeds --a "rfsg_ppo_64_v1 (350 updates, fp32)=$S/rfsg_fusion_ppo_c350" \
     --b "1,500 + 400 updates, rate decayed=$S/rfsg_lr_decay_c400" --docs docs/results.md --snippet rfsg_v2_seeds_${seeds//,/_}
 done
-# Ship it (beyond noise on val over five seeds) and measure it once on val, test and test_unseen
-N=rfsg_ppo_64_v2; C=rfsg/data/checkpoints/$N.pt
-ship runs/ppo/rfsg_lr_decay/ckpt/ckpt.0000400.pt $N "rfsg pretrain --config configs/pretrain/rfsg_fusion_from_film.yaml && \
-rfsg train --config configs/ppo/rfsg_fusion_film.yaml train.total_frames=768000 && rfsg snapshot \
-runs/ppo/rfsg_fusion_film/ckpt/ckpt.0001500.pt --out rfsg/data/checkpoints/wip/rfsg_fusion_ppo_wip.pt --set \
-model.stop_threshold=0.5 && rfsg train --config configs/ppo/rfsg_lr_decay.yaml" 10 0.7
-card_table $N
+# Shipped (beyond noise on val over five seeds) as rfsg_ppo_64_v2 and measured once on val, test and test_unseen
+# (`ship runs/ppo/rfsg_lr_decay/ckpt/ckpt.0000400.pt rfsg_ppo_64_v2 "rfsg pretrain --config
+# configs/pretrain/rfsg_fusion_from_film.yaml && rfsg train --config configs/ppo/rfsg_fusion_film.yaml
+# train.total_frames=768000 && rfsg snapshot runs/ppo/rfsg_fusion_film/ckpt/ckpt.0001500.pt --out
+# rfsg/data/checkpoints/wip/rfsg_fusion_ppo_wip.pt --set model.stop_threshold=0.5 && rfsg train --config
+# configs/ppo/rfsg_lr_decay.yaml" 10 0.7`, then card_table); retired in session 21 by rfsg_ppo_64_v3
+# (benchmarks/rfsg_stop_label_near.sh), so the steps below read it from git.
+N=rfsg_ppo_64_v2; C=$(retired $N ca882db)
 split_table rfsg_ppo_v2 rfsg_ppo_64_v1=rfsg_ppo_64_v1 $N=$N film_ppo_64_v1=film_ppo_64_v1
-$PY benchmarks/card_figures.py --docs
 # The fp16 file against its fp32 training checkpoint, and what the scene graph does in it (F_env zeroed on the
 # same episodes and seed; F_env's share of the compression)
 graph_check $C $N $S/rfsg_lr_decay_c400 rfsg_ppo_v2_graph

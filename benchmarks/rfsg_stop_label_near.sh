@@ -20,6 +20,9 @@ $PY benchmarks/paired_comparison.py --outcomes --a "rfsg_ppo_64_v2 (fp32)=$(c5 r
   --b "the same with the STOP label within 0.75 m=$(c5 rfsg_lr_decay_near075_c400)" \
   --b "the same with the STOP term off, threshold 0.3=$(c5 rfsg_lr_decay_stop0_c400 0.3)" \
   --docs docs/results.md --snippet rfsg_stop_label_near
+$PY benchmarks/paired_comparison.py --seeds 101,1,2 --outcomes --a "FiLM film_ppo_64_v1 (fp32)=$S/ppo_film_v2_c2000" \
+  --b "RFSG, the STOP label within 0.5 m (fp32)=$S/rfsg_lr_decay_near05_c400" --b "rfsg_ppo_64_v2 (fp32)=$S/rfsg_lr_decay_c400" \
+  --docs docs/results.md --snippet rfsg_near05_vs_film
 $PY benchmarks/miss_distances.py --seeds 101,1,2,3,4 --agent "rfsg_ppo_64_v2 (fp32)=$S/rfsg_lr_decay_c400" \
   --agent "STOP label within 0.5 m=$S/rfsg_lr_decay_near05_c400" --agent "STOP label within 0.75 m=$S/rfsg_lr_decay_near075_c400" \
   --agent "STOP term off, threshold 0.3=$(c5 rfsg_lr_decay_stop0_c400 0.3)" --docs docs/results.md --snippet rfsg_stop_label_near_misses
@@ -27,3 +30,14 @@ $PY benchmarks/train_curve.py --run "rate decayed (v2)=docs/data/ppo/rfsg_lr_dec
   --run "STOP label within 0.5 m=docs/data/ppo/rfsg_lr_decay_near05" \
   --run "STOP label within 0.75 m=docs/data/ppo/rfsg_lr_decay_near075" --block 100 --docs docs/results.md \
   --snippet rfsg_stop_label_near_curve
+# The STOP label within 0.5 m beat v2 beyond noise on val (above): shipped as rfsg_ppo_64_v3, measured once on
+# test, and what its scene graph does (F_env zeroed on the same val episodes and seed, F_env's share)
+N=rfsg_ppo_64_v3; C=rfsg/data/checkpoints/$N.pt
+ship runs/ppo/rfsg_lr_decay_near05/ckpt/ckpt.0000400.pt $N "rfsg pretrain --config configs/pretrain/rfsg_fusion_from_film.yaml && \
+rfsg train --config configs/ppo/rfsg_fusion_film.yaml train.total_frames=768000 && rfsg snapshot \
+runs/ppo/rfsg_fusion_film/ckpt/ckpt.0001500.pt --out rfsg/data/checkpoints/wip/rfsg_fusion_ppo_wip.pt --set \
+model.stop_threshold=0.5 && rfsg train --config configs/ppo/rfsg_lr_decay_near05.yaml" 10 0.7
+card_table $N
+split_table rfsg_ppo_v3 rfsg_ppo_64_v2=rfsg_ppo_64_v2 $N=$N film_ppo_64_v1=film_ppo_64_v1
+$PY benchmarks/card_figures.py --docs
+graph_check $C $N $S/rfsg_lr_decay_near05_c400 rfsg_ppo_v3_graph

@@ -14,14 +14,14 @@ from pathlib import Path
 
 import rfsg
 
-DEMO_CHECKPOINTS = ("rfsg/data/checkpoints/film_ppo_64_v1.pt", "rfsg/data/checkpoints/rfsg_ppo_64_v2.pt",
+DEMO_CHECKPOINTS = ("rfsg/data/checkpoints/rfsg_ppo_64_v3.pt", "rfsg/data/checkpoints/film_ppo_64_v1.pt",
                     "rfsg/data/checkpoints/film_grounded_64_v2.pt", "rfsg/data/checkpoints/film_pt_il_64_v1.pt")
 """The trained agents shipped in the repository (resolved inside the installed package), the best first
 (test SR at their evaluation settings, docs/results.md): the demo plays each one that is there, and records
 the video of the first."""
 DEMO_CHECKPOINT = DEMO_CHECKPOINTS[0]
 DEMO_SETTINGS = {"film_ppo_64_v1": {"sample_moves": True}, "film_grounded_64_v2": {"sample_moves": True},
-                 "rfsg_ppo_64_v2": {"sample_moves": True, "stop_threshold": 0.5}}
+                 "rfsg_ppo_64_v3": {"sample_moves": True, "stop_threshold": 0.5}}
 """Evaluation settings chosen on val for a shipped agent, by file stem (docs/results.md, "Greedy STOP,
 sampled moves"): the demo plays it with them, also when it is named with --checkpoint. Others play greedy."""
 

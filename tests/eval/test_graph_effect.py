@@ -10,7 +10,7 @@ import numpy as np
 import torch
 
 REPO = Path(__file__).resolve().parents[2]
-CHECKPOINT = REPO / "rfsg/data/checkpoints/rfsg_ppo_64_v2.pt"
+CHECKPOINT = REPO / "rfsg/data/checkpoints/rfsg_ppo_64_v3.pt"
 spec = importlib.util.spec_from_file_location("graph_effect", REPO / "benchmarks" / "graph_effect.py")
 graph_effect = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(graph_effect)
