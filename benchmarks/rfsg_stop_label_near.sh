@@ -41,3 +41,17 @@ card_table $N
 split_table rfsg_ppo_v3 rfsg_ppo_64_v2=rfsg_ppo_64_v2 $N=$N film_ppo_64_v1=film_ppo_64_v1
 $PY benchmarks/card_figures.py --docs
 graph_check $C $N $S/rfsg_lr_decay_near05_c400 rfsg_ppo_v3_graph
+# FiLM by the same label, so that the two agents differ only in what the paper changes: FiLM's decayed-rate run
+# (configs/ppo/film_ppo_lr_decay.yaml, session 18) with the STOP label within 0.5 m, from film_ppo_64_v1.pt, on
+# FiLM's three seeds, paired against its start and against the decayed-rate run without the label
+train_to configs/ppo/film_lr_decay_near05.yaml runs/ppo/film_lr_decay_near05 400
+val_moves runs/ppo/film_lr_decay_near05/ckpt/ckpt.0000400.pt film_lr_decay_near05_c400 101,1,2 easy,medium
+keep_curve runs/ppo/film_lr_decay_near05 docs/data/ppo/film_lr_decay_near05
+$PY benchmarks/paired_comparison.py --seeds 101,1,2 --outcomes --a "FiLM film_ppo_64_v1 (fp32)=$S/ppo_film_v2_c2000" \
+  --b "the same, 400 updates with the rate decayed (session 18)=$S/film_lr_decay_c400" \
+  --b "the same with the STOP label within 0.5 m=$S/film_lr_decay_near05_c400" \
+  --b "RFSG, the STOP label within 0.5 m (rfsg_ppo_64_v3, fp32)=$S/rfsg_lr_decay_near05_c400" \
+  --docs docs/results.md --snippet film_stop_label_near
+$PY benchmarks/paired_comparison.py --seeds 101,1,2 --a "FiLM with the STOP label within 0.5 m (fp32)=$S/film_lr_decay_near05_c400" \
+  --b "RFSG with the STOP label within 0.5 m (rfsg_ppo_64_v3, fp32)=$S/rfsg_lr_decay_near05_c400" \
+  --docs docs/results.md --snippet rfsg_film_same_label
