@@ -44,7 +44,7 @@ def misses(csvs: list[str], near: float) -> dict:
     for kind, pick, within in (("wrong", lambda r: r.stopped and not r.success, near),
                                ("never", lambda r: not r.stopped, 1.0)):
         d = np.array([r.distance_to_goal for r in rows if pick(r)])
-        out[kind] = {"n": len(d), "share": len(d) / max(len(rows), 1), "within": within,
+        out[kind] = {"n": len(d), "share": len(d) / max(len(rows), 1),
                      "quartiles": [float(q) for q in np.percentile(d, [25, 50, 75])] if len(d) else None,
                      "near": float((d < within).mean()) if len(d) else None}
     return out
