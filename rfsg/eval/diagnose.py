@@ -18,7 +18,10 @@ the goal position is in view (rfsg.envs.visibility) and whether a move was block
   after 30 of the agent's own steps, on the goal view and on the start view;
 - **agreement with the expert** on the agent's own states, by whether the goal is in view, and how
   often the agent goes FORWARD where the expert turns;
-- **stuck** episodes: a run of ``STUCK_RUN`` blocked moves.
+- **stuck** episodes: a run of ``STUCK_RUN`` blocked moves;
+- **search**: for the episodes that reach the step limit and for the successes, the median number of
+  ``CELL_M`` floor cells visited, the share of cell changes that re-enter a cell visited before (an agent
+  that loops re-enters; one that explores does not), and the closest geodesic approach to the goal.
 
 An agent is anything with ``reset()``, ``probs(obs, env) -> (A,)`` action probabilities for the
 current observation (it may keep a recurrent state) and ``taken(action)``; :class:`PolicyAgent`
@@ -45,6 +48,8 @@ COUNT_RISE = 0.2
 """A rise of P(STOP) on the goal pose from 1 to 12 presses beyond this reads as counting (verdict)."""
 VIEW_MATCH_DEG = 30.0
 """The heading error of the "at the goal view" steps (the default view-match STOP label)."""
+CELL_M = 0.5
+"""The side of the floor cells of the search figures: two FORWARDs of 0.25 m."""
 SHARED_VIEW_DEG = 60.0
 """A step shares the goal's view when the goal position is in view and the heading is within this of the
 goal view's. The goal position in view says where the goal camera stands, not what it shows: turned away
@@ -107,6 +112,8 @@ class EpisodeTrace:
     blocked: list[bool] = field(default_factory=list)
     heading_error: list[float] = field(default_factory=list)
     """Degrees between the agent's heading and the goal view's."""
+    position: list[tuple[float, float]] = field(default_factory=list)
+    """The agent's floor position (x, z) before each step."""
     success: bool = False
     spl: float = 0.0
     stopped: bool = False
@@ -132,6 +139,7 @@ def trace_episode(agent, env, episode, moves_generator=None, move_temperature: f
         t.distance.append(sim.geodesic_distance())
         t.in_view.append(sim.goal_in_view())
         t.heading_error.append(math.degrees(heading_error(sim.agent.dir, sim.episode.goal_dir)))
+        t.position.append((float(sim.agent.pos[0]), float(sim.agent.pos[2])))
         if action == STOP:
             t.final_heading_error = math.degrees(heading_error(sim.agent.dir, sim.episode.goal_dir))
             t.final_in_view = t.in_view[-1]
@@ -268,6 +276,29 @@ def view_shared(in_view, heading_error, distance, success_distance: float) -> bo
                        & (np.asarray(distance) >= success_distance)))
 
 
+def cell_walk(position) -> tuple[int, float]:
+    """The floor cells (``CELL_M``) of a path: -> (cells visited, share of the cell changes that enter a
+    cell visited before; nan without a change)."""
+    cells = [tuple(c) for c in np.floor(np.asarray(position, float).reshape(-1, 2) / CELL_M).astype(int)]
+    seen, changes, again = set(cells[:1]), 0, 0
+    for prev, cell in zip(cells, cells[1:]):
+        if cell != prev:
+            changes += 1
+            again += cell in seen
+            seen.add(cell)
+    return len(seen), (again / changes if changes else math.nan)
+
+
+def _search(traces: list[EpisodeTrace]) -> dict:
+    walks = [cell_walk(t.position) for t in traces]
+    return {"episodes": len(traces),
+            "median_cells": float(np.median([w[0] for w in walks])) if walks else math.nan,
+            "median_reentry_share": float(np.nanmedian([w[1] for w in walks]))
+            if any(not math.isnan(w[1]) for w in walks) else math.nan,
+            "median_closest_m": float(np.median([min(t.distance + [t.final_distance]) for t in traces]))
+            if traces else math.nan}
+
+
 def summarize(traces: list[EpisodeTrace], probes: list[dict], success_distance: float) -> dict:
     """The figures of the module doc from the traces and probes."""
     n = len(traces)
@@ -324,6 +355,9 @@ def summarize(traces: list[EpisodeTrace], probes: list[dict], success_distance: 
                                                        for t in traces)),
                                    "mean_p_stop": float(steps["p_stop"][at_view].mean()) if at_view.any() else math.nan,
                                    "stopped": int(sum(a == STOP for a in steps["actions"][at_view]))}
+    if all(t.position for t in traces):  # traces written before positions were recorded have none
+        figures["search"] = {"cell_m": CELL_M, "step_limit": _search([t for t in traces if not t.stopped]),
+                             "successes": _search([t for t in traces if t.success])}
     if probes:
         figures["goal_pose"] = {
             "episodes": len(probes),
@@ -428,6 +462,13 @@ def format_report(f: dict, title: str) -> str:
         lines.append(f"  at the goal view (within the success distance, heading within {VIEW_MATCH_DEG:.0f} deg): "
                      f"{av['episodes']}/{n} episodes, {av['steps']} steps, mean P(STOP) {av['mean_p_stop']:.3f}, "
                      f"STOP taken {av['stopped']}")
+    se = f.get("search")
+    if se:
+        lines.append(f"  search ({se['cell_m']} m cells): " + "; ".join(
+            f"{label} {g['episodes']}: median {g['median_cells']:.0f} cells, {g['median_reentry_share']:.0%} of "
+            f"the cell changes re-enter a visited cell, closest approach {g['median_closest_m']:.2f} m"
+            for label, g in (("at the step limit", se["step_limit"]), ("successes", se["successes"]))
+            if g["episodes"]))
     gp = f.get("goal_pose")
     if gp:
         fw = ", ".join(f"{k}: {v:.3f}" for k, v in gp["after_forwards"].items())

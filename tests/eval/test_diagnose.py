@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from rfsg.envs.task import MOVE_FORWARD, STOP, TURN_LEFT, TURN_RIGHT
-from rfsg.eval.diagnose import EpisodeTrace, ExpertAgent, diagnose, press_counts, r_squared, summarize
+from rfsg.eval.diagnose import (CELL_M, EpisodeTrace, ExpertAgent, cell_walk, diagnose, format_report, press_counts,
+                                r_squared, summarize)
 
 
 class CountingAgent:
@@ -23,6 +24,19 @@ class CountingAgent:
 
     def taken(self, action):
         self.forwards += action == MOVE_FORWARD
+
+
+class CirclingAgent:
+    """FORWARD and TURN LEFT by turns, never STOP: a circle of 12 FORWARDs (3 m round) walked again and again."""
+
+    def reset(self):
+        self.t = 0
+
+    def probs(self, obs, env):
+        return np.array([0.0, 1.0, 0.0, 0.0]) if self.t % 2 == 0 else np.array([0.0, 0.0, 1.0, 0.0])
+
+    def taken(self, action):
+        self.t += 1
 
 
 def _episodes(n=6):
@@ -126,6 +140,44 @@ def test_aligned_expert_stops_on_what_it_sees():
     assert all(t.final_heading_error <= 15.0 + 1e-6 for t in traces)  # it STOPs facing the goal view's way
     av = figures["at_goal_view"]  # ... and at the first step it stands at the goal view
     assert av["stopped"] == av["episodes"] == len(traces) and av["steps"] >= av["stopped"]
+
+
+def test_cell_walk_by_hand():
+    assert CELL_M == 0.5
+    # cells (0,0) (0,0) (1,0) (1,0) (0,0) (0,1): three changes, the second back into (0,0)
+    path = [(0.1, 0.1), (0.3, 0.1), (0.6, 0.1), (0.6, 0.1), (0.3, 0.1), (0.3, 0.6)]
+    assert cell_walk(path) == (3, pytest.approx(1 / 3))
+    assert cell_walk([(-0.1, 0.2), (0.1, 0.2), (-0.2, 0.4)]) == (2, pytest.approx(1 / 2))  # floor, not truncation
+    n, share = cell_walk([(0.2, 0.2)] * 4)
+    assert n == 1 and math.isnan(share)
+
+
+def test_search_figures_of_hand_made_traces():
+    loop = EpisodeTrace("loop", p_stop=[0.0] * 5, actions=[MOVE_FORWARD] * 5, expert=[1] * 5,
+                        distance=[3.0, 2.5, 2.0, 2.5, 3.0], in_view=[False] * 5, blocked=[False] * 5,
+                        position=[(0.1, 0.1), (0.6, 0.1), (0.6, 0.6), (0.1, 0.6), (0.1, 0.1)],
+                        stopped=False, final_distance=3.0)
+    done = EpisodeTrace("done", p_stop=[0.0, 0.9], actions=[MOVE_FORWARD, STOP], expert=[1, 0], distance=[1.5, 0.5],
+                        in_view=[True, True], blocked=[False, False], position=[(0.1, 0.1), (0.1, 0.6)],
+                        success=True, spl=1.0, stopped=True, final_distance=0.5)
+    se = summarize([loop, done], [], 1.0)["search"]
+    assert se["step_limit"] == {"episodes": 1, "median_cells": 4.0, "median_reentry_share": pytest.approx(1 / 4),
+                                "median_closest_m": 2.0}
+    assert se["successes"] == {"episodes": 1, "median_cells": 2.0, "median_reentry_share": 0.0,
+                               "median_closest_m": 0.5}
+    assert "search" not in summarize([EpisodeTrace(**{**done.__dict__, "position": []})], [], 1.0)
+
+
+def test_search_tells_a_circling_agent_from_the_expert():
+    episodes = _episodes(2)
+    circ, traces = diagnose(CirclingAgent(), _env_cfg(max_steps=80), episodes, probe_episodes=0)
+    assert [t.position[0] for t in traces] == [pytest.approx(tuple(e.start_xz)) for e in episodes]
+    assert all(len(t.position) == len(t.actions) == 80 for t in traces)
+    expert, _ = diagnose(ExpertAgent(), _env_cfg(expert_stop_heading=15), episodes, probe_episodes=0)
+    assert circ["search"]["step_limit"]["episodes"] == 2 and circ["search"]["successes"]["episodes"] == 0
+    assert circ["search"]["step_limit"]["median_reentry_share"] > 0.6
+    assert expert["search"]["successes"]["median_reentry_share"] < 0.2
+    assert "re-enter a visited cell" in format_report(circ, "t")
 
 
 def test_cli_writes_the_figures(tmp_path, capsys):
