@@ -28,6 +28,10 @@ HEADER = ("| agent | episodes | SR [95% CI] | SPL | funnel: in view (view shared
           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
+SEARCH_HEADER = ("| agent | at the step limit | cells visited | re-entries | closest approach (m) | successes | cells visited | "
+                 "re-entries | closest approach (m) |\n|---|---|---|---|---|---|---|---|---|")
+
+
 def pooled(paths: list[str]) -> dict:
     """The figures over the episodes of all ``paths`` (the goal-pose probes averaged by episode count)."""
     traces, probes, success_distance = [], [], None
@@ -74,8 +78,25 @@ def row(label: str, f: dict) -> str:
             f"{r2['turn_run']:.2f} / {r2['distance']:.2f} | {probe} | {own} | {ag['all']:.2f} / {ag['goal_in_view']:.2f} | {f['stuck']['count']} |")
 
 
-def table(rows: list[tuple[str, list[str]]], verdicts_only: bool = False) -> tuple[str, list[tuple[str, dict]]]:
+def search_row(label: str, f: dict) -> str:
+    """The search figures (medians; ``rfsg.eval.diagnose.CELL_M`` cells): step-limit episodes, then successes."""
+    se = f.get("search")
+    if se is None:
+        return f"| {label} |" + " – |" * 8
+
+    def cells(g):
+        if not g["episodes"]:
+            return "0 | – | – | –"
+        share = "–" if math.isnan(g["median_reentry_share"]) else f"{g['median_reentry_share']:.0%}"
+        return f"{g['episodes']} | {g['median_cells']:.0f} | {share} | {g['median_closest_m']:.2f}"
+
+    return f"| {label} | {cells(se['step_limit'])} | {cells(se['successes'])} |"
+
+
+def table(rows: list[tuple[str, list[str]]], verdicts_only: bool = False, search: bool = False) -> tuple[str, list[tuple[str, dict]]]:
     figures = [(label, pooled(paths)) for label, paths in rows]
+    if search:
+        return "\n".join([SEARCH_HEADER] + [search_row(label, f) for label, f in figures]), figures
     lines = [] if verdicts_only else [HEADER] + [row(label, f) for label, f in figures]
     lines += [f"- **{label}**: {f['verdict']}" for label, f in figures]
     return "\n".join(lines), figures
@@ -87,12 +108,15 @@ def main(argv=None) -> int:
     ap.add_argument("--docs", help="write the table into this page's diagnose_table:SNIPPET block")
     ap.add_argument("--snippet", default="diagnose")
     ap.add_argument("--verdicts", action="store_true", help="only the one-line verdicts (the README's status)")
+    ap.add_argument("--search", action="store_true",
+                    help="the search figures instead: cells visited, re-entries and closest approach, medians "
+                         "over the episodes at the step limit and over the successes")
     args = ap.parse_args(argv)
     rows = []
     for spec in args.row:
         label, paths = labelled(spec, "JSON[,JSON...]")
         rows.append((label, paths.split(",")))
-    text, _ = table(rows, args.verdicts)
+    text, _ = table(rows, args.verdicts, args.search)
     print(text)
     if args.docs:
         write_block(args.docs, f"<!-- diagnose_table:{args.snippet} -->\n", "<!-- /diagnose_table -->", text + "\n")

@@ -67,3 +67,25 @@ def test_pooled_rows_equal_one_summary(tmp_path, capsys):
     gz = tmp_path / "a.json.gz"
     gz.write_bytes(gzip.compress((tmp_path / "a.json").read_bytes()))
     assert json.dumps(diagnose_table.pooled([str(gz)])) == json.dumps(diagnose_table.pooled([str(tmp_path / "a.json")]))
+
+
+def test_search_table_pools_the_traces(tmp_path, capsys):
+    """--search: the medians over the pooled traces; files without positions give a row of dashes."""
+    def walk(i, success, path):
+        t = _trace(i, success)
+        return dataclasses.replace(t, position=path[:len(t.actions)] + [path[-1]] * (len(t.actions) - len(path)),
+                                   stopped=success)
+    loop = [(0.1, 0.1), (0.6, 0.1), (0.1, 0.1), (0.6, 0.1), (0.1, 0.1)]  # 4 changes, 3 re-entries
+    line = [(0.1, 0.1), (0.6, 0.1), (1.1, 0.1)]
+    _write(tmp_path / "a.json", [walk(2, False, loop), walk(0, True, line)], 1, 0.5)
+    _write(tmp_path / "b.json", [walk(3, False, loop[:3]), walk(1, True, line)], 1, 0.5)  # 2 changes, 1 re-entry
+    _write(tmp_path / "old.json", [_trace(0, True)], 1, 0.5)
+    diagnose_table.main(["--row", f"A={tmp_path / 'a.json'},{tmp_path / 'b.json'}", "--row", f"old={tmp_path / 'old.json'}",
+                         "--search"])
+    out = capsys.readouterr().out.splitlines()
+    a = [c.strip() for c in next(ln for ln in out if ln.startswith("| A |")).strip("|").split("|")]
+    # step limit: 2 episodes, cells 2 and 2, re-entries 3/4 and 1/2 -> median 62%; closest approach min(distance)
+    closest = sorted(min(_trace(i, False).distance + [2.0]) for i in (2, 3))
+    assert a[1:5] == ["2", "2", "62%", f"{sum(closest) / 2:.2f}"]
+    assert a[5:8] == ["2", "3", "0%"]
+    assert next(ln for ln in out if ln.startswith("| old |")) == "| old |" + " – |" * 8
