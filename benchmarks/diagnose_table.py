@@ -28,7 +28,8 @@ HEADER = ("| agent | episodes | SR [95% CI] | SPL | funnel: in view (view shared
           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
-SEARCH_HEADER = ("| agent | at the step limit | cells visited | re-entries | closest approach (m) | successes | cells visited | "
+SEARCH_HEADER = ("| agent | at the step limit (of them at the goal view) | cells visited | re-entries | closest approach (m) | "
+                 "successes | cells visited | "
                  "re-entries | closest approach (m) |\n|---|---|---|---|---|---|---|---|---|")
 
 
@@ -79,18 +80,21 @@ def row(label: str, f: dict) -> str:
 
 
 def search_row(label: str, f: dict) -> str:
-    """The search figures (medians; ``rfsg.eval.diagnose.CELL_M`` cells): step-limit episodes, then successes."""
+    """The search figures (medians; ``rfsg.eval.diagnose.CELL_M`` cells): step-limit episodes (with how many
+    stood at the goal view), then successes."""
     se = f.get("search")
     if se is None:
         return f"| {label} |" + " – |" * 8
 
-    def cells(g):
+    def cells(g, count):
         if not g["episodes"]:
-            return "0 | – | – | –"
+            return f"{count} | – | – | –"
         share = "–" if math.isnan(g["median_reentry_share"]) else f"{g['median_reentry_share']:.0%}"
-        return f"{g['episodes']} | {g['median_cells']:.0f} | {share} | {g['median_closest_m']:.2f}"
+        return f"{count} | {g['median_cells']:.0f} | {share} | {g['median_closest_m']:.2f}"
 
-    return f"| {label} | {cells(se['step_limit'])} | {cells(se['successes'])} |"
+    limit, won = se["step_limit"], se["successes"]
+    count = f"{limit['episodes']} ({limit['at_goal_view']})"
+    return f"| {label} | {cells(limit, count)} | {cells(won, won['episodes'])} |"
 
 
 def table(rows: list[tuple[str, list[str]]], verdicts_only: bool = False, search: bool = False) -> tuple[str, list[tuple[str, dict]]]:

@@ -21,7 +21,8 @@ the goal position is in view (rfsg.envs.visibility) and whether a move was block
 - **stuck** episodes: a run of ``STUCK_RUN`` blocked moves;
 - **search**: for the episodes that reach the step limit and for the successes, the median number of
   ``CELL_M`` floor cells visited, the share of cell changes that re-enter a cell visited before (an agent
-  that loops re-enters; one that explores does not), and the closest geodesic approach to the goal.
+  that loops re-enters; one that explores does not), the closest geodesic approach to the goal, and how many
+  stood at the goal view (within the success distance, heading within ``VIEW_MATCH_DEG``).
 
 An agent is anything with ``reset()``, ``probs(obs, env) -> (A,)`` action probabilities for the
 current observation (it may keep a recurrent state) and ``taken(action)``; :class:`PolicyAgent`
@@ -289,9 +290,11 @@ def cell_walk(position) -> tuple[int, float]:
     return len(seen), (again / changes if changes else math.nan)
 
 
-def _search(traces: list[EpisodeTrace]) -> dict:
+def _search(traces: list[EpisodeTrace], success_distance: float) -> dict:
     walks = [cell_walk(t.position) for t in traces]
     return {"episodes": len(traces),
+            "at_goal_view": int(sum(any((d < success_distance) and (h <= VIEW_MATCH_DEG)
+                                        for d, h in zip(t.distance, t.heading_error)) for t in traces)),
             "median_cells": float(np.median([w[0] for w in walks])) if walks else math.nan,
             "median_reentry_share": float(np.nanmedian([w[1] for w in walks]))
             if any(not math.isnan(w[1]) for w in walks) else math.nan,
@@ -356,8 +359,8 @@ def summarize(traces: list[EpisodeTrace], probes: list[dict], success_distance: 
                                    "mean_p_stop": float(steps["p_stop"][at_view].mean()) if at_view.any() else math.nan,
                                    "stopped": int(sum(a == STOP for a in steps["actions"][at_view]))}
     if all(t.position for t in traces):  # traces written before positions were recorded have none
-        figures["search"] = {"cell_m": CELL_M, "step_limit": _search([t for t in traces if not t.stopped]),
-                             "successes": _search([t for t in traces if t.success])}
+        figures["search"] = {"cell_m": CELL_M, "step_limit": _search([t for t in traces if not t.stopped], success_distance),
+                             "successes": _search([t for t in traces if t.success], success_distance)}
     if probes:
         figures["goal_pose"] = {
             "episodes": len(probes),
@@ -465,7 +468,7 @@ def format_report(f: dict, title: str) -> str:
     se = f.get("search")
     if se:
         lines.append(f"  search ({se['cell_m']} m cells): " + "; ".join(
-            f"{label} {g['episodes']}: median {g['median_cells']:.0f} cells, {g['median_reentry_share']:.0%} of "
+            f"{label} {g['episodes']} ({g['at_goal_view']} at the goal view): median {g['median_cells']:.0f} cells, {g['median_reentry_share']:.0%} of "
             f"the cell changes re-enter a visited cell, closest approach {g['median_closest_m']:.2f} m"
             for label, g in (("at the step limit", se["step_limit"]), ("successes", se["successes"]))
             if g["episodes"]))

@@ -156,14 +156,14 @@ def test_search_figures_of_hand_made_traces():
     loop = EpisodeTrace("loop", p_stop=[0.0] * 5, actions=[MOVE_FORWARD] * 5, expert=[1] * 5,
                         distance=[3.0, 2.5, 2.0, 2.5, 3.0], in_view=[False] * 5, blocked=[False] * 5,
                         position=[(0.1, 0.1), (0.6, 0.1), (0.6, 0.6), (0.1, 0.6), (0.1, 0.1)],
-                        stopped=False, final_distance=3.0)
+                        heading_error=[0.0] * 5, stopped=False, final_distance=3.0)  # facing the goal's way, 2 m off
     done = EpisodeTrace("done", p_stop=[0.0, 0.9], actions=[MOVE_FORWARD, STOP], expert=[1, 0], distance=[1.5, 0.5],
                         in_view=[True, True], blocked=[False, False], position=[(0.1, 0.1), (0.1, 0.6)],
-                        success=True, spl=1.0, stopped=True, final_distance=0.5)
+                        heading_error=[90.0, 10.0], success=True, spl=1.0, stopped=True, final_distance=0.5)
     se = summarize([loop, done], [], 1.0)["search"]
-    assert se["step_limit"] == {"episodes": 1, "median_cells": 4.0, "median_reentry_share": pytest.approx(1 / 4),
+    assert se["step_limit"] == {"episodes": 1, "at_goal_view": 0, "median_cells": 4.0, "median_reentry_share": pytest.approx(1 / 4),
                                 "median_closest_m": 2.0}
-    assert se["successes"] == {"episodes": 1, "median_cells": 2.0, "median_reentry_share": 0.0,
+    assert se["successes"] == {"episodes": 1, "at_goal_view": 1, "median_cells": 2.0, "median_reentry_share": 0.0,
                                "median_closest_m": 0.5}
     assert "search" not in summarize([EpisodeTrace(**{**done.__dict__, "position": []})], [], 1.0)
 
