@@ -28,9 +28,9 @@ HEADER = ("| agent | episodes | SR [95% CI] | SPL | funnel: in view (view shared
           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
-SEARCH_HEADER = ("| agent | at the step limit (of them at the goal view) | cells visited | re-entries | closest approach (m) | "
-                 "successes | cells visited | "
-                 "re-entries | closest approach (m) |\n|---|---|---|---|---|---|---|---|---|")
+_GROUP = "cells visited | re-entries | closest approach (m) | steps within 1 m | P(STOP) at the goal view"
+SEARCH_HEADER = (f"| agent | at the step limit (of them at the goal view) | {_GROUP} | successes | {_GROUP} |\n"
+                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
 def pooled(paths: list[str]) -> dict:
@@ -80,17 +80,21 @@ def row(label: str, f: dict) -> str:
 
 
 def search_row(label: str, f: dict) -> str:
-    """The search figures (medians; ``rfsg.eval.diagnose.CELL_M`` cells): step-limit episodes (with how many
-    stood at the goal view), then successes."""
+    """The search figures (medians; ``rfsg.eval.diagnose.CELL_M`` cells; P(STOP) a mean over the steps at the goal
+    view): step-limit episodes (with how many stood at the goal view), then successes."""
     se = f.get("search")
     if se is None:
-        return f"| {label} |" + " – |" * 8
+        return f"| {label} |" + " – |" * 12
+
+    def pct(v):
+        return "–" if math.isnan(v) else f"{v:.0%}"
 
     def cells(g, count):
         if not g["episodes"]:
-            return f"{count} | – | – | –"
-        share = "–" if math.isnan(g["median_reentry_share"]) else f"{g['median_reentry_share']:.0%}"
-        return f"{count} | {g['median_cells']:.0f} | {share} | {g['median_closest_m']:.2f}"
+            return f"{count} | – | – | – | – | –"
+        p = g["p_stop_at_goal_view"]
+        return (f"{count} | {g['median_cells']:.0f} | {pct(g['median_reentry_share'])} | {g['median_closest_m']:.2f} | "
+                f"{g['median_steps_near']:.0f} | {'–' if math.isnan(p) else f'{p:.2f}'}")
 
     limit, won = se["step_limit"], se["successes"]
     count = f"{limit['episodes']} ({limit['at_goal_view']})"

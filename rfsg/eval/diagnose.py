@@ -21,8 +21,9 @@ the goal position is in view (rfsg.envs.visibility) and whether a move was block
 - **stuck** episodes: a run of ``STUCK_RUN`` blocked moves;
 - **search**: for the episodes that reach the step limit and for the successes, the median number of
   ``CELL_M`` floor cells visited, the share of cell changes that re-enter a cell visited before (an agent
-  that loops re-enters; one that explores does not), the closest geodesic approach to the goal, and how many
-  stood at the goal view (within the success distance, heading within ``VIEW_MATCH_DEG``).
+  that loops re-enters; one that explores does not), the closest geodesic approach to the goal, the steps
+  spent within the success distance, how many stood at the goal view (within the success distance, heading
+  within ``VIEW_MATCH_DEG``) and the mean P(STOP) over their steps there.
 
 An agent is anything with ``reset()``, ``probs(obs, env) -> (A,)`` action probabilities for the
 current observation (it may keep a recurrent state) and ``taken(action)``; :class:`PolicyAgent`
@@ -292,13 +293,18 @@ def cell_walk(position) -> tuple[int, float]:
 
 def _search(traces: list[EpisodeTrace], success_distance: float) -> dict:
     walks = [cell_walk(t.position) for t in traces]
+    at_view = [(np.array(t.distance) < success_distance) & (np.array(t.heading_error) <= VIEW_MATCH_DEG)
+               if t.heading_error else np.zeros(len(t.distance), bool) for t in traces]
+    p_view = np.concatenate([np.array(t.p_stop)[v] for t, v in zip(traces, at_view)]) if traces else np.zeros(0)
     return {"episodes": len(traces),
-            "at_goal_view": int(sum(any((d < success_distance) and (h <= VIEW_MATCH_DEG)
-                                        for d, h in zip(t.distance, t.heading_error)) for t in traces)),
+            "at_goal_view": int(sum(v.any() for v in at_view)),
+            "p_stop_at_goal_view": float(p_view.mean()) if len(p_view) else math.nan,
             "median_cells": float(np.median([w[0] for w in walks])) if walks else math.nan,
             "median_reentry_share": float(np.nanmedian([w[1] for w in walks]))
             if any(not math.isnan(w[1]) for w in walks) else math.nan,
             "median_closest_m": float(np.median([min(t.distance + [t.final_distance]) for t in traces]))
+            if traces else math.nan,
+            "median_steps_near": float(np.median([sum(d < success_distance for d in t.distance) for t in traces]))
             if traces else math.nan}
 
 
@@ -468,8 +474,10 @@ def format_report(f: dict, title: str) -> str:
     se = f.get("search")
     if se:
         lines.append(f"  search ({se['cell_m']} m cells): " + "; ".join(
-            f"{label} {g['episodes']} ({g['at_goal_view']} at the goal view): median {g['median_cells']:.0f} cells, {g['median_reentry_share']:.0%} of "
-            f"the cell changes re-enter a visited cell, closest approach {g['median_closest_m']:.2f} m"
+            f"{label} {g['episodes']} ({g['at_goal_view']} at the goal view, mean P(STOP) there "
+            f"{g['p_stop_at_goal_view']:.2f}): median {g['median_cells']:.0f} cells, {g['median_reentry_share']:.0%} of "
+            f"the cell changes re-enter a visited cell, closest approach {g['median_closest_m']:.2f} m, "
+            f"{g['median_steps_near']:.0f} steps within the success distance"
             for label, g in (("at the step limit", se["step_limit"]), ("successes", se["successes"]))
             if g["episodes"]))
     gp = f.get("goal_pose")

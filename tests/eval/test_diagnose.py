@@ -161,10 +161,12 @@ def test_search_figures_of_hand_made_traces():
                         in_view=[True, True], blocked=[False, False], position=[(0.1, 0.1), (0.1, 0.6)],
                         heading_error=[90.0, 10.0], success=True, spl=1.0, stopped=True, final_distance=0.5)
     se = summarize([loop, done], [], 1.0)["search"]
-    assert se["step_limit"] == {"episodes": 1, "at_goal_view": 0, "median_cells": 4.0, "median_reentry_share": pytest.approx(1 / 4),
-                                "median_closest_m": 2.0}
-    assert se["successes"] == {"episodes": 1, "at_goal_view": 1, "median_cells": 2.0, "median_reentry_share": 0.0,
-                               "median_closest_m": 0.5}
+    assert se["step_limit"] == {"episodes": 1, "at_goal_view": 0, "p_stop_at_goal_view": pytest.approx(math.nan, nan_ok=True),
+                                "median_cells": 4.0, "median_reentry_share": pytest.approx(1 / 4),
+                                "median_closest_m": 2.0, "median_steps_near": 0.0}
+    assert se["successes"] == {"episodes": 1, "at_goal_view": 1, "p_stop_at_goal_view": pytest.approx(0.9),
+                               "median_cells": 2.0, "median_reentry_share": 0.0, "median_closest_m": 0.5,
+                               "median_steps_near": 1.0}
     assert "search" not in summarize([EpisodeTrace(**{**done.__dict__, "position": []})], [], 1.0)
 
 
