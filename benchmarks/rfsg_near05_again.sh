@@ -5,9 +5,10 @@
 #    docs/data/ppo/rfsg_lr_decay_near03 keeps those 115 updates. Its 100-update checkpoint on the val easy + medium
 #    episodes, seed 101.
 # 2. rfsg diagnose's search figures for v3 (val easy and medium, seed 101, no probes).
-# 3. Two arms from v3 itself, 400 updates each, the rate decayed from 5e-5 (configs/ppo/rfsg_near05_again.yaml), and
+# 3. Three arms from v3 itself, 400 updates each, the rate decayed from 5e-5 (configs/ppo/rfsg_near05_again.yaml),
 #    the same with 40% of the training episodes started inside the success distance
-#    (configs/ppo/rfsg_near05_again_starts04.yaml), on the val easy + medium episodes, five seeds, paired against
+#    (configs/ppo/rfsg_near05_again_starts04.yaml), and the same with 500-step training episodes
+#    (configs/ppo/rfsg_near05_again_steps500.yaml), on the val easy + medium episodes, five seeds, paired against
 #    v3's fp32 checkpoint (benchmarks/rfsg_stop_label_near.sh's val runs). Resumable: a finished step is skipped.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,7 +30,7 @@ $PY benchmarks/diagnose_table.py --search --row "rfsg_ppo_64_v3, val easy=docs/d
   --row "rfsg_ppo_64_v3, val medium=docs/data/diagnose/rfsg_ppo_64_v3_search.val_medium.json.gz" \
   --row "rfsg_ppo_64_v3 greedy, val easy=$out" \
   --docs docs/results.md --snippet rfsg_v3_search
-for arm in rfsg_near05_again rfsg_near05_again_starts04; do
+for arm in rfsg_near05_again rfsg_near05_again_starts04 rfsg_near05_again_steps500; do
   train_to configs/ppo/$arm.yaml runs/ppo/$arm 400
   val_moves runs/ppo/$arm/ckpt/ckpt.0000400.pt ${arm}_c400 101,1,2,3,4 easy,medium
   keep_curve runs/ppo/$arm docs/data/ppo/$arm
@@ -38,10 +39,12 @@ c5() { moves_csvs 0.5 $1 101,1,2,3,4 easy,medium; }
 $PY benchmarks/paired_comparison.py --outcomes --a "rfsg_ppo_64_v3 (fp32)=$(c5 rfsg_lr_decay_near05_c400)" \
   --b "+ 400 updates from v3, rate from 5e-5=$(c5 rfsg_near05_again_c400)" \
   --b "the same, 40% near starts=$(c5 rfsg_near05_again_starts04_c400)" \
+  --b "the same, 500-step training episodes=$(c5 rfsg_near05_again_steps500_c400)" \
   --b "the STOP label within 0.3 m, 100 updates, seed 101 only=$(moves_csvs 0.5 rfsg_lr_decay_near03_c100 101 easy,medium)" \
   --docs docs/results.md --snippet rfsg_v3_again
 $PY benchmarks/train_curve.py --run "STOP label within 0.5 m (v3)=docs/data/ppo/rfsg_lr_decay_near05" \
   --run "STOP label within 0.3 m=docs/data/ppo/rfsg_lr_decay_near03" \
   --run "+ 400 updates from v3=docs/data/ppo/rfsg_near05_again" \
-  --run "the same, 40% near starts=docs/data/ppo/rfsg_near05_again_starts04" --block 100 --docs docs/results.md \
+  --run "the same, 40% near starts=docs/data/ppo/rfsg_near05_again_starts04" \
+  --run "the same, 500-step training episodes=docs/data/ppo/rfsg_near05_again_steps500" --block 100 --docs docs/results.md \
   --snippet rfsg_v3_again_curve
