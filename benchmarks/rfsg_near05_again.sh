@@ -4,7 +4,7 @@
 #    env.stop_label_distance 0.3). Stopped by hand at 115 updates, when its training SR had fallen from 0.64 to 0.06;
 #    docs/data/ppo/rfsg_lr_decay_near03 keeps those 115 updates. Its 100-update checkpoint on the val easy + medium
 #    episodes, seed 101.
-# 2. rfsg diagnose's search figures for v3 (val easy and medium, seed 101, no probes).
+# 2. rfsg diagnose's search figures for v3 and for FiLM's film_ppo_64_v1 (val easy and medium, seed 101, no probes).
 # 3. Three arms from v3 itself, 400 updates each, the rate decayed from 5e-5 (configs/ppo/rfsg_near05_again.yaml),
 #    the same with 40% of the training episodes started inside the success distance
 #    (configs/ppo/rfsg_near05_again_starts04.yaml), and the same with 500-step training episodes
@@ -16,12 +16,12 @@ source benchmarks/steps.sh
 train_to configs/ppo/rfsg_lr_decay_near03.yaml runs/ppo/rfsg_lr_decay_near03 100
 val_moves runs/ppo/rfsg_lr_decay_near03/ckpt/ckpt.0000100.pt rfsg_lr_decay_near03_c100 101 easy,medium
 keep_curve runs/ppo/rfsg_lr_decay_near03 docs/data/ppo/rfsg_lr_decay_near03
-for d in easy medium; do
-  out=docs/data/diagnose/rfsg_ppo_64_v3_search.val_$d.json.gz
-  [ -f $out ] || { OMP_NUM_THREADS=1 $RFSG diagnose --checkpoint rfsg/data/checkpoints/rfsg_ppo_64_v3.pt --split val \
-    --difficulty $d --probe-episodes 0 --sample-moves --seed 101 --json runs/diagnose/v3_search_$d.json && \
-    gzip -9 -c runs/diagnose/v3_search_$d.json > $out; }
-done
+for a in rfsg_ppo_64_v3 film_ppo_64_v1; do for d in easy medium; do
+  out=docs/data/diagnose/${a}_search.val_$d.json.gz
+  [ -f $out ] || { OMP_NUM_THREADS=1 $RFSG diagnose --checkpoint rfsg/data/checkpoints/$a.pt --split val \
+    --difficulty $d --probe-episodes 0 --sample-moves --seed 101 --json runs/diagnose/${a}_search_$d.json && \
+    gzip -9 -c runs/diagnose/${a}_search_$d.json > $out; }
+done; done
 out=docs/data/diagnose/rfsg_ppo_64_v3_greedy_search.val_easy.json.gz  # greedy moves too: the guard's mode
 [ -f $out ] || { OMP_NUM_THREADS=1 $RFSG diagnose --checkpoint rfsg/data/checkpoints/rfsg_ppo_64_v3.pt --split val \
   --difficulty easy --probe-episodes 0 --seed 101 --json runs/diagnose/v3_greedy_search_easy.json && \
@@ -29,6 +29,8 @@ out=docs/data/diagnose/rfsg_ppo_64_v3_greedy_search.val_easy.json.gz  # greedy m
 $PY benchmarks/diagnose_table.py --search --row "rfsg_ppo_64_v3, val easy=docs/data/diagnose/rfsg_ppo_64_v3_search.val_easy.json.gz" \
   --row "rfsg_ppo_64_v3, val medium=docs/data/diagnose/rfsg_ppo_64_v3_search.val_medium.json.gz" \
   --row "rfsg_ppo_64_v3 greedy, val easy=$out" \
+  --row "FiLM film_ppo_64_v1, val easy=docs/data/diagnose/film_ppo_64_v1_search.val_easy.json.gz" \
+  --row "FiLM film_ppo_64_v1, val medium=docs/data/diagnose/film_ppo_64_v1_search.val_medium.json.gz" \
   --docs docs/results.md --snippet rfsg_v3_search
 for arm in rfsg_near05_again rfsg_near05_again_starts04 rfsg_near05_again_steps500; do
   train_to configs/ppo/$arm.yaml runs/ppo/$arm 400
