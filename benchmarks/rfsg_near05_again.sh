@@ -1,7 +1,7 @@
 #!/bin/bash
-# Issue 23, session 22: what rfsg_ppo_64_v3's misses on val are, and two arms that go on from it.
+# Issue 23, session 22: what rfsg_ppo_64_v3's misses on val are, and four arms from it.
 # 1. The STOP label one step tighter than v3's, within 0.3 m (configs/ppo/rfsg_lr_decay_near03.yaml, v3's run with
-#    env.stop_label_distance 0.3). Stopped by hand at 115 updates, when its training SR had fallen from 0.64 to 0.06;
+#    env.stop_label_distance 0.3). Stopped by hand at 115 updates, its training SR at 0.07 over updates 101-115 (0.46 over 1-100);
 #    docs/data/ppo/rfsg_lr_decay_near03 keeps those 115 updates. Its 100-update checkpoint on the val easy + medium
 #    episodes, seed 101.
 # 2. rfsg diagnose's search figures for v3 and for FiLM's film_ppo_64_v1 (val easy and medium, seed 101, no probes).
@@ -17,15 +17,10 @@ train_to configs/ppo/rfsg_lr_decay_near03.yaml runs/ppo/rfsg_lr_decay_near03 100
 val_moves runs/ppo/rfsg_lr_decay_near03/ckpt/ckpt.0000100.pt rfsg_lr_decay_near03_c100 101 easy,medium
 keep_curve runs/ppo/rfsg_lr_decay_near03 docs/data/ppo/rfsg_lr_decay_near03
 for a in rfsg_ppo_64_v3 film_ppo_64_v1; do for d in easy medium; do
-  out=docs/data/diagnose/${a}_search.val_$d.json.gz
-  [ -f $out ] || { OMP_NUM_THREADS=1 $RFSG diagnose --checkpoint rfsg/data/checkpoints/$a.pt --split val \
-    --difficulty $d --probe-episodes 0 --sample-moves --seed 101 --json runs/diagnose/${a}_search_$d.json && \
-    gzip -9 -c runs/diagnose/${a}_search_$d.json > $out; }
+  diagnose_kept docs/data/diagnose/${a}_search.val_$d.json.gz rfsg/data/checkpoints/$a.pt $d --probe-episodes 0 --sample-moves
 done; done
 out=docs/data/diagnose/rfsg_ppo_64_v3_greedy_search.val_easy.json.gz  # greedy moves too: the guard's mode
-[ -f $out ] || { OMP_NUM_THREADS=1 $RFSG diagnose --checkpoint rfsg/data/checkpoints/rfsg_ppo_64_v3.pt --split val \
-  --difficulty easy --probe-episodes 0 --seed 101 --json runs/diagnose/v3_greedy_search_easy.json && \
-  gzip -9 -c runs/diagnose/v3_greedy_search_easy.json > $out; }
+diagnose_kept $out rfsg/data/checkpoints/rfsg_ppo_64_v3.pt easy --probe-episodes 0
 $PY benchmarks/diagnose_table.py --search --row "rfsg_ppo_64_v3, val easy=docs/data/diagnose/rfsg_ppo_64_v3_search.val_easy.json.gz" \
   --row "rfsg_ppo_64_v3, val medium=docs/data/diagnose/rfsg_ppo_64_v3_search.val_medium.json.gz" \
   --row "rfsg_ppo_64_v3 greedy, val easy=$out" \

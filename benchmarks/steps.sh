@@ -15,6 +15,8 @@
 #   agent (docs/data/eval/NAME_moves.SPLIT.json).
 # keep_curve RUN_DIR DEST: a training run's metrics.jsonl copied to DEST once (the committed curve is the measured run's).
 # retired NAME COMMIT: the path of a retired shipped checkpoint, restored from git into runs/retired/ when missing.
+# diagnose_kept OUT.json.gz CHECKPOINT DIFFICULTY [ARGS...]: rfsg diagnose on val DIFFICULTY (seed 101, ARGS added),
+#   its --json traces gzipped into OUT, skipped when OUT exists.
 # diagnose_moves CHECKPOINT NAME: rfsg diagnose with sampled moves (seed 101, 20 probe episodes) on val easy and
 #   medium, into docs/data/diagnose/NAME.val_D.json.gz.
 # graph_check CHECKPOINT NAME FP32_FOLDER SNIPPET: what the scene graph does in a shipped agent: its val runs (seed
@@ -53,14 +55,17 @@ ship() {
   [ -f ${c%.pt}.guard.json ] || OMP_NUM_THREADS=1 $PY benchmarks/checkpoint_guard.py $c --sets test_easy --candidates 50 \
     --named $named --floor $floor --write
 }
-diagnose_moves() {
+diagnose_kept() {
+  local out=$1 ck=$2 d=$3 raw; shift 3
+  [ -f $out ] && return
+  raw=runs/diagnose/$(basename ${out%.json.gz}).json
   mkdir -p runs/diagnose
+  OMP_NUM_THREADS=1 $RFSG diagnose --checkpoint $ck --split val --difficulty $d --seed 101 --json $raw "$@"
+  gzip -9 -c $raw > $out
+}
+diagnose_moves() {
   for d in easy medium; do
-    local out=docs/data/diagnose/$2.val_$d.json.gz
-    [ -f $out ] && continue
-    OMP_NUM_THREADS=1 $RFSG diagnose --checkpoint $1 --split val --difficulty $d --probe-episodes 20 --sample-moves \
-      --seed 101 --json runs/diagnose/$2_$d.json
-    gzip -9 -c runs/diagnose/$2_$d.json > $out
+    diagnose_kept docs/data/diagnose/$2.val_$d.json.gz $1 $d --probe-episodes 20 --sample-moves
   done
 }
 retired() {

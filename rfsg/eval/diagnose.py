@@ -291,10 +291,17 @@ def cell_walk(position) -> tuple[int, float]:
     return len(seen), (again / changes if changes else math.nan)
 
 
+def at_goal_view(t: EpisodeTrace, success_distance: float) -> np.ndarray:
+    """(steps,) bool: within the success distance and heading within ``VIEW_MATCH_DEG`` of the goal view's
+    (all False for traces written before headings were recorded)."""
+    if not t.heading_error:
+        return np.zeros(len(t.distance), bool)
+    return (np.array(t.distance) < success_distance) & (np.array(t.heading_error) <= VIEW_MATCH_DEG)
+
+
 def _search(traces: list[EpisodeTrace], success_distance: float) -> dict:
     walks = [cell_walk(t.position) for t in traces]
-    at_view = [(np.array(t.distance) < success_distance) & (np.array(t.heading_error) <= VIEW_MATCH_DEG)
-               if t.heading_error else np.zeros(len(t.distance), bool) for t in traces]
+    at_view = [at_goal_view(t, success_distance) for t in traces]
     p_view = np.concatenate([np.array(t.p_stop)[v] for t, v in zip(traces, at_view)]) if traces else np.zeros(0)
     return {"episodes": len(traces),
             "at_goal_view": int(sum(v.any() for v in at_view)),
@@ -359,9 +366,7 @@ def summarize(traces: list[EpisodeTrace], probes: list[dict], success_distance: 
         figures["funnel"]["view_shared_within_success_distance"] = int(sum(s and m for s, m in zip(shared, near)))
         figures["funnel"]["never_shared_successes"] = int(sum(t.success for t, s in zip(traces, shared) if not s))
         figures["at_goal_view"] = {"steps": int(at_view.sum()),
-                                   "episodes": int(sum(any((np.array(t.distance) < success_distance)
-                                                           & (np.array(t.heading_error) <= VIEW_MATCH_DEG))
-                                                       for t in traces)),
+                                   "episodes": int(sum(at_goal_view(t, success_distance).any() for t in traces)),
                                    "mean_p_stop": float(steps["p_stop"][at_view].mean()) if at_view.any() else math.nan,
                                    "stopped": int(sum(a == STOP for a in steps["actions"][at_view]))}
     if all(t.position for t in traces):  # traces written before positions were recorded have none
