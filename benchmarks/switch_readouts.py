@@ -206,7 +206,7 @@ def table(train: dict, vals: list[dict], threshold: float) -> str:
     z0 = math.log(threshold / (1.0 - threshold))
     runs = [split_runs(v, v["switch"])[0] for v in vals]
     own = np.mean([replay_sr(r, None) for r in runs])
-    lines = [f"| readout | label | head | val ROC-AUC | TP at the switch's FP rate | SR, own STOP or the readout | ",
+    lines = [f"| readout | label | head | val ROC-AUC | TP at the switch's FP rate | SR, own STOP or the readout |",
              "|---|---|---|---|---|---|"]
     for which in LABELS:
         y = label(val, which)
