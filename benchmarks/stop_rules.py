@@ -106,8 +106,8 @@ def rows(label: str, episodes: list[dict], success_distance: float, rules, diffi
         if rule is None:
             diff = "—"
         else:
-            lo, hi = bootstrap_interval((o == "success").astype(float) - (own == "success"))
-            diff = f"{sr - (own == 'success').mean():+.3f} [{lo:+.3f}, {hi:+.3f}]"
+            ci = bootstrap_interval((o == "success").astype(float) - (own == "success"))
+            diff = f"{sr - (own == 'success').mean():+.3f}" + ("" if ci is None else f" [{ci[0]:+.3f}, {ci[1]:+.3f}]")
         by = " | ".join(f"{(o[of == d] == 'success').mean():.3f}" if (of == d).any() else "—" for d in difficulties)
         out.append(f"| {label} | {'its own STOP' if rule is None else 'own or ' + rule} | {sr:.3f} | {diff} | {by} | "
                    f"{(o == 'wrong').mean():.3f} | {(o == 'never').mean():.3f} |")

@@ -40,7 +40,7 @@ import torch
 from rfsg.bench.docs import write_block
 from rfsg.detect.encoder_eval import roc_auc
 from rfsg.envs.episodes import episode_set_path, load_episodes, shipped_set_name
-from rfsg.envs.task import STOP, heading_error
+from rfsg.envs.task import STOP
 from rfsg.envs.vector import _make_env
 from rfsg.eval.diagnose import PolicyAgent
 from rfsg.models.policy import greedy_stop_sampled_moves
