@@ -13,13 +13,10 @@ pooled row equals one run over all those episodes.
 from __future__ import annotations
 
 import argparse
-import gzip
-import json
 import math
-from pathlib import Path
 
 from rfsg.bench.docs import labelled, write_block
-from rfsg.eval.diagnose import EpisodeTrace, summarize, verdict
+from rfsg.eval.diagnose import EpisodeTrace, read_report, summarize, verdict
 
 HEADER = ("| agent | episodes | SR [95% CI] | SPL | funnel: in view (view shared) → ≤ 1 m → stopped | wrong STOPs (median m) | at step limit | "
           "AUC of P(STOP) for ≤ 1 m | "
@@ -37,7 +34,7 @@ def pooled(paths: list[str]) -> dict:
     """The figures over the episodes of all ``paths`` (the goal-pose probes averaged by episode count)."""
     traces, probes, success_distance = [], [], None
     for p in paths:
-        data = json.loads(gzip.open(p, "rt").read() if str(p).endswith(".gz") else Path(p).read_text())
+        data = read_report(p)
         known = EpisodeTrace.__dataclass_fields__  # files of older versions may hold derived fields too
         traces += [EpisodeTrace(**{k: v for k, v in t.items() if k in known}) for t in data["episodes"]]
         gp = data["figures"].get("goal_pose")

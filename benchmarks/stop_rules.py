@@ -11,9 +11,9 @@ condition reads the trace's P(STOP) (the switch's s):
 - ``meanK>T``: the mean P(STOP) over the last K steps (fewer at the episode's start) above T;
 - ``NofK>T``: at least N of the last K steps with P(STOP) above T.
 
-A STOP succeeds where the trace's geodesic distance at that step is within the success distance. For each
-rule: SR (overall and by difficulty), wrong STOPs and never STOPs over the episodes, and SR's paired difference from the agent's own
-(bootstrap over episodes, 95%).
+A STOP succeeds where the trace's geodesic distance at that step is within the success distance
+(``rfsg.envs.task.is_success``). For each rule: SR (overall and by difficulty), wrong STOPs and never STOPs
+over the episodes, and SR's paired difference from the agent's own (bootstrap over episodes, 95%).
 
 usage: python benchmarks/stop_rules.py --agent LABEL=EASY.json.gz,MEDIUM.json.gz ... [--rule p>0.2 ...]
            [--docs PAGE --snippet NAME]
@@ -22,14 +22,13 @@ usage: python benchmarks/stop_rules.py --agent LABEL=EASY.json.gz,MEDIUM.json.gz
 from __future__ import annotations
 
 import argparse
-import gzip
-import json
 import re
-from pathlib import Path
 
 import numpy as np
 
 from rfsg.bench.docs import labelled, write_block
+from rfsg.envs.task import is_success
+from rfsg.eval.diagnose import read_report
 from rfsg.eval.metrics import bootstrap_interval
 
 RULES = ("p>0.3", "p>0.2", "p>0.15", "mean5>0.2", "mean5>0.15", "mean10>0.15", "mean10>0.1", "mean20>0.1",
@@ -49,17 +48,20 @@ def condition(rule: str, p: np.ndarray) -> np.ndarray:
     if single:
         return p > t
     if mean_k:
-        k = int(mean_k)
-        c = np.cumsum(np.concatenate([[0.0], p]))
-        i = np.arange(1, len(p) + 1)
-        lo = np.maximum(i - k, 0)
-        return (c[i] - c[lo]) / (i - lo) > t
+        total, count = _last(p, int(mean_k))
+        return total / count > t
     n, k = int(n), int(k)
     if not 0 < n <= k:
         raise SystemExit(f"{rule!r}: the rule N of K needs 0 < N <= K")
-    c = np.cumsum(np.concatenate([[0], p > t]))
-    i = np.arange(1, len(p) + 1)
-    return c[i] - c[np.maximum(i - k, 0)] >= n
+    return _last(p > t, k)[0] >= n
+
+
+def _last(x: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """At each step, the sum of ``x`` over the last ``k`` steps and how many steps that is (fewer at the start)."""
+    c = np.cumsum(np.concatenate([[0.0], x]))
+    i = np.arange(1, len(x) + 1)
+    lo = np.maximum(i - k, 0)
+    return c[i] - c[lo], i - lo
 
 
 def outcome(distance, stopped: bool, fires, success_distance: float) -> str:
@@ -73,7 +75,7 @@ def outcome(distance, stopped: bool, fires, success_distance: float) -> str:
             stop = int(fired[0])
     if stop is None:
         return "never"
-    return "success" if distance[stop] <= success_distance else "wrong"
+    return "success" if is_success(True, distance[stop], success_distance) else "wrong"
 
 
 def replay(episode: dict, rule: str | None, success_distance: float) -> str:
@@ -85,7 +87,7 @@ def replay(episode: dict, rule: str | None, success_distance: float) -> str:
 def load(paths: list[str]) -> tuple[list[dict], float]:
     episodes, distances = [], set()
     for path in paths:
-        d = json.loads(gzip.open(path).read() if path.endswith(".gz") else Path(path).read_text())
+        d = read_report(path)
         if not d.get("sample_moves"):
             raise SystemExit(f"{path}: a trace of greedy moves; the replay is exact only for sampled moves "
                              "(rfsg diagnose --sample-moves)")

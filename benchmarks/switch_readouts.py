@@ -42,8 +42,7 @@ from rfsg.detect.encoder_eval import roc_auc
 from rfsg.envs.episodes import episode_set_path, load_episodes, shipped_set_name
 from rfsg.envs.task import STOP
 from rfsg.envs.vector import _make_env
-from rfsg.eval.diagnose import PolicyAgent
-from rfsg.models.policy import greedy_stop_sampled_moves
+from rfsg.eval.diagnose import PolicyAgent, sampled_move
 from rfsg.models.supervision import STOP_SUCCESS
 from rfsg.rl.checkpoint import load_policy
 
@@ -92,10 +91,6 @@ class Recorder:
         return {**{k: np.asarray(v) for k, v in self.rows.items()}, **extra}
 
 
-def _move(p: np.ndarray, generator) -> int:
-    return int(greedy_stop_sampled_moves(torch.log(torch.as_tensor(p, dtype=torch.float32))[None], generator)[0])
-
-
 def _play(rec: Recorder, env, n: int, generator, episodes=None, mask_stop: bool = False) -> list[bool]:
     """``n`` runs (of ``episodes`` in order, else the env's own sampled ones); -> whether each STOPped."""
     sim = env.unwrapped
@@ -108,7 +103,7 @@ def _play(rec: Recorder, env, n: int, generator, episodes=None, mask_stop: bool 
             if mask_stop:
                 p = p.copy()
                 p[STOP] = 0.0
-            action = _move(p, generator)
+            action = sampled_move(p, generator)
             obs, _, terminated, truncated, info = env.step(action)
             rec.agent.taken(action)
             if terminated or truncated:
@@ -152,7 +147,7 @@ def features(d: dict, what: str) -> np.ndarray:
 
 
 def label(d: dict, which: str) -> np.ndarray:
-    return d["view"] if which == "view" else d["distance"] <= float(d["success_distance"])
+    return d["view"] if which == "view" else d["distance"] < float(d["success_distance"])  # as is_success
 
 
 def fit(x: np.ndarray, y: np.ndarray, hidden: int, seed: int = 0, epochs: int = 20):
@@ -184,28 +179,23 @@ def operating_point(negatives: np.ndarray, rate: float) -> float:
     return float(np.quantile(negatives, 1.0 - rate)) if rate > 0 else float(negatives.max())
 
 
-def replay_sr(runs: list[dict], fires: list[np.ndarray] | None) -> float:
-    return float(np.mean([stop_rules.outcome(r["distance"], r["stopped"], None if fires is None else f,
-                                             r["success_distance"]) == "success"
-                          for r, f in zip(runs, fires or [None] * len(runs))]))
-
-
-def split_runs(d: dict, scores: np.ndarray) -> tuple[list[dict], list[np.ndarray]]:
-    runs, parts = [], []
-    for i in np.unique(d["run"]):
-        m = d["run"] == i
-        runs.append({"distance": d["distance"][m], "stopped": bool(d["stopped"][i]),
-                     "success_distance": float(d["success_distance"])})
-        parts.append(scores[m])
-    return runs, parts
+def replay_sr(vals: list[dict], fires: list[np.ndarray] | None) -> float:
+    """SR over the runs of ``vals`` (val recordings) when each STOPs where the agent did or where its frames'
+    ``fires`` (one bool array per recording, None: the agent's own STOP) first holds."""
+    out = []
+    for i, v in enumerate(vals):
+        for r in np.unique(v["run"]):
+            m = v["run"] == r
+            out.append(stop_rules.outcome(v["distance"][m], bool(v["stopped"][r]), None if fires is None else fires[i][m],
+                                          float(v["success_distance"])) == "success")
+    return float(np.mean(out))
 
 
 def table(train: dict, vals: list[dict], threshold: float) -> str:
-    val = {k: np.concatenate([v[k] for v in vals]) for k in ("embedding", "core", "fused", "switch", "view", "distance")}
+    val = {k: np.concatenate([v[k] for v in vals]) for k in ("switch", "view", "distance")}
     val["success_distance"] = vals[0]["success_distance"]
     z0 = math.log(threshold / (1.0 - threshold))
-    runs = [split_runs(v, v["switch"])[0] for v in vals]
-    own = np.mean([replay_sr(r, None) for r in runs])
+    own = replay_sr(vals, None)
     lines = [f"| readout | label | head | val ROC-AUC | TP at the switch's FP rate | SR, own STOP or the readout |",
              "|---|---|---|---|---|---|"]
     for which in LABELS:
@@ -218,10 +208,10 @@ def table(train: dict, vals: list[dict], threshold: float) -> str:
         for name, what in INPUTS.items():
             for hidden in (0, 128):
                 score = fit(features(train, what), label(train, which), hidden)
-                s = score(features(val, what))
+                parts = [score(features(v, what)) for v in vals]
+                s = np.concatenate(parts)
                 cut = operating_point(s[~y], neg_rate)
-                sr = np.mean([replay_sr(*split_runs(v, sv > cut)) for v, sv in
-                              zip(vals, np.split(s, np.cumsum([len(v["run"]) for v in vals])[:-1]))])
+                sr = replay_sr(vals, [part > cut for part in parts])
                 lines.append(f"| {name} | {which} | {'linear' if hidden == 0 else 'MLP 128'} | "
                              f"{roc_auc(s[y], s[~y]):.3f} | {(s[y] > cut).mean():.3f} | {sr:.3f} |")
     return "\n".join(lines)

@@ -17,10 +17,7 @@ solved.
 from __future__ import annotations
 
 import argparse
-import gzip
-import json
 import math
-from pathlib import Path
 
 import numpy as np
 
@@ -62,9 +59,11 @@ def start_scan(episode_ids: list[str], split: str, version: str = "v1") -> dict[
 
 def traces(paths: list[str]) -> tuple[str, float, list[dict]]:
     """(split, success distance, the per-episode traces of all ``paths``)."""
+    from rfsg.eval.diagnose import read_report
+
     eps, split, success_distance = [], None, 1.0
     for p in paths:
-        data = json.loads(gzip.open(p, "rt").read() if str(p).endswith(".gz") else Path(p).read_text())
+        data = read_report(p)
         split, success_distance = data["split"], data.get("success_distance", 1.0)
         eps += data["episodes"]
     if any("heading_error" not in e or not e["heading_error"] for e in eps):

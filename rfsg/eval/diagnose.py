@@ -33,8 +33,11 @@ wraps a trained policy and :class:`ExpertAgent` the env's expert.
 from __future__ import annotations
 
 import dataclasses
+import gzip
+import json
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -134,7 +137,7 @@ def trace_episode(agent, env, episode, moves_generator=None, move_temperature: f
     t = EpisodeTrace(episode.episode_id)
     while True:
         p = agent.probs(obs, sim)
-        action = int(np.argmax(p)) if moves_generator is None else _sampled_move(p, moves_generator, move_temperature)
+        action = int(np.argmax(p)) if moves_generator is None else sampled_move(p, moves_generator, move_temperature)
         t.p_stop.append(float(p[STOP]))
         t.actions.append(action)
         t.expert.append(int(info["expert_action"]))
@@ -155,13 +158,20 @@ def trace_episode(agent, env, episode, moves_generator=None, move_temperature: f
             return t
 
 
-def _sampled_move(p: np.ndarray, generator, temperature: float = 1.0) -> int:
+def sampled_move(p: np.ndarray, generator, temperature: float = 1.0) -> int:
+    """Greedy STOP, else a move drawn from ``p`` by ``generator`` (``rfsg eval --sample-moves``'s draw, at batch 1)."""
     import torch
 
     from rfsg.models.policy import greedy_stop_sampled_moves
 
     logits = torch.log(torch.as_tensor(p, dtype=torch.float32))[None]
     return int(greedy_stop_sampled_moves(logits, generator, temperature)[0])
+
+
+def read_report(path) -> dict:
+    """An ``rfsg diagnose --json`` file, plain or gzipped (docs/data/diagnose keeps them gzipped)."""
+    path = Path(path)
+    return json.loads(gzip.open(path, "rt").read() if path.name.endswith(".gz") else path.read_text())
 
 
 def _place(env, pose) -> dict:

@@ -13,6 +13,7 @@ import torch
 
 from rfsg.envs.task import STOP
 from rfsg.envs.vector import _make_env
+from rfsg.eval.diagnose import sampled_move
 from rfsg.rl.checkpoint import load_policy
 
 REPO = Path(__file__).resolve().parents[2]
@@ -38,7 +39,7 @@ def test_recorder_captures_what_the_switch_and_the_core_compute():
         assert rec.rows["fused"][-1].shape == (288 * 2 * 2,) and rec.rows["embedding"][-1].shape == (128,)
         assert rec.rows["view"][-1] == (info["goal_relative"][-1] > 0.5)
         p[STOP] = 0.0
-        a = switch_readouts._move(p, generator)
+        a = sampled_move(p, generator)
         obs, _, term, trunc, info = env.step(a)
         rec.agent.taken(a)
         if term or trunc:
