@@ -25,9 +25,10 @@ HEADER = ("| agent | episodes | SR [95% CI] | SPL | funnel: in view (view shared
           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
-_GROUP = "cells visited | re-entries | closest approach (m) | steps within 1 m | P(STOP) at the goal view"
+_GROUP = ("cells visited | re-entries | closest approach (m) | steps within 1 m | of all those steps, at the goal view | "
+          "P(STOP) at the goal view")
 SEARCH_HEADER = (f"| agent | at the step limit (of them at the goal view) | {_GROUP} | successes | {_GROUP} |\n"
-                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
 def pooled(paths: list[str]) -> dict:
@@ -77,21 +78,22 @@ def row(label: str, f: dict) -> str:
 
 
 def search_row(label: str, f: dict) -> str:
-    """The search figures (medians; ``rfsg.eval.diagnose.CELL_M`` cells; P(STOP) a mean over the steps at the goal
-    view): step-limit episodes (with how many stood at the goal view), then successes."""
+    """The search figures (medians; ``rfsg.eval.diagnose.CELL_M`` cells; the share at the goal view pooled over the
+    steps within 1 m; P(STOP) a mean over the steps at the goal view): step-limit episodes (with how many stood at
+    the goal view), then successes."""
     se = f.get("search")
     if se is None:
-        return f"| {label} |" + " – |" * 12
+        return f"| {label} |" + " – |" * 14
 
     def pct(v):
         return "–" if math.isnan(v) else f"{v:.0%}"
 
     def cells(g, count):
         if not g["episodes"]:
-            return f"{count} | – | – | – | – | –"
+            return f"{count} | – | – | – | – | – | –"
         p = g["p_stop_at_goal_view"]
         return (f"{count} | {g['median_cells']:.0f} | {pct(g['median_reentry_share'])} | {g['median_closest_m']:.2f} | "
-                f"{g['median_steps_near']:.0f} | {'–' if math.isnan(p) else f'{p:.2f}'}")
+                f"{g['median_steps_near']:.0f} | {pct(g['goal_view_share_near'])} | {'–' if math.isnan(p) else f'{p:.2f}'}")
 
     limit, won = se["step_limit"], se["successes"]
     count = f"{limit['episodes']} ({limit['at_goal_view']})"

@@ -26,3 +26,17 @@ $PY benchmarks/train_curve.py --run "+ 400 updates from v3 (session 22)=docs/dat
   --run "STOP label within 0.5 m (v3)=docs/data/ppo/rfsg_lr_decay_near05" \
   --run "v3's last step with FGPrompt's reward=docs/data/ppo/rfsg_lr_decay_near05_dtv" --block 100 \
   --docs docs/results.md --snippet rfsg_dtv_curve
+# Did the reward make the agent face the goal view where it stands within 1 m? rfsg diagnose's search figures (val
+# easy and medium, seed 101, sampled moves, no probes) for both arms beside v3's (session 22's traces)
+for arm in rfsg_dtv_again rfsg_lr_decay_near05_dtv; do for d in easy medium; do
+  diagnose_kept docs/data/diagnose/${arm}_c400_search.val_$d.json.gz runs/ppo/$arm/ckpt/ckpt.0000400.pt $d \
+    --probe-episodes 0 --sample-moves
+done; done
+D=docs/data/diagnose
+$PY benchmarks/diagnose_table.py --search --row "rfsg_ppo_64_v3, val easy=$D/rfsg_ppo_64_v3_search.val_easy.json.gz" \
+  --row "rfsg_ppo_64_v3, val medium=$D/rfsg_ppo_64_v3_search.val_medium.json.gz" \
+  --row "+ 400 updates from v3 with FGPrompt's reward, val easy=$D/rfsg_dtv_again_c400_search.val_easy.json.gz" \
+  --row "+ 400 updates from v3 with FGPrompt's reward, val medium=$D/rfsg_dtv_again_c400_search.val_medium.json.gz" \
+  --row "v3's last step with FGPrompt's reward, val easy=$D/rfsg_lr_decay_near05_dtv_c400_search.val_easy.json.gz" \
+  --row "v3's last step with FGPrompt's reward, val medium=$D/rfsg_lr_decay_near05_dtv_c400_search.val_medium.json.gz" \
+  --docs docs/results.md --snippet rfsg_dtv_search

@@ -22,8 +22,8 @@ the goal position is in view (rfsg.envs.visibility) and whether a move was block
 - **search**: for the episodes that reach the step limit and for the successes, the median number of
   ``CELL_M`` floor cells visited, the share of cell changes that re-enter a cell visited before (an agent
   that loops re-enters; one that explores does not), the closest geodesic approach to the goal, the steps
-  spent within the success distance, how many stood at the goal view (within the success distance, heading
-  within ``VIEW_MATCH_DEG``) and the mean P(STOP) over their steps there.
+  spent within the success distance and the share of those steps at the goal view (heading within
+  ``VIEW_MATCH_DEG``), how many stood at the goal view and the mean P(STOP) over their steps there.
 
 An agent is anything with ``reset()``, ``probs(obs, env) -> (A,)`` action probabilities for the
 current observation (it may keep a recurrent state) and ``taken(action)``; :class:`PolicyAgent`
@@ -322,7 +322,10 @@ def _search(traces: list[EpisodeTrace], success_distance: float) -> dict:
             "median_closest_m": float(np.median([min(t.distance + [t.final_distance]) for t in traces]))
             if traces else math.nan,
             "median_steps_near": float(np.median([sum(d < success_distance for d in t.distance) for t in traces]))
-            if traces else math.nan}
+            if traces else math.nan,
+            # pooled over the group's steps: does the agent face the goal view where a STOP would succeed?
+            "goal_view_share_near": float(sum(v.sum() for v in at_view) / near)
+            if (near := sum(sum(d < success_distance for d in t.distance) for t in traces)) else math.nan}
 
 
 def summarize(traces: list[EpisodeTrace], probes: list[dict], success_distance: float) -> dict:

@@ -163,10 +163,16 @@ def test_search_figures_of_hand_made_traces():
     se = summarize([loop, done], [], 1.0)["search"]
     assert se["step_limit"] == {"episodes": 1, "at_goal_view": 0, "p_stop_at_goal_view": pytest.approx(math.nan, nan_ok=True),
                                 "median_cells": 4.0, "median_reentry_share": pytest.approx(1 / 4),
-                                "median_closest_m": 2.0, "median_steps_near": 0.0}
+                                "median_closest_m": 2.0, "median_steps_near": 0.0,
+                                "goal_view_share_near": pytest.approx(math.nan, nan_ok=True)}
     assert se["successes"] == {"episodes": 1, "at_goal_view": 1, "p_stop_at_goal_view": pytest.approx(0.9),
                                "median_cells": 2.0, "median_reentry_share": 0.0, "median_closest_m": 0.5,
-                               "median_steps_near": 1.0}
+                               "median_steps_near": 1.0, "goal_view_share_near": 1.0}
+    hover = EpisodeTrace("hover", p_stop=[0.1] * 4, actions=[TURN_LEFT] * 4, expert=[1] * 4,
+                         distance=[0.5, 0.6, 0.7, 1.2], in_view=[True] * 4, blocked=[False] * 4,
+                         position=[(0.1, 0.1)] * 4, heading_error=[10.0, 90.0, 120.0, 0.0], stopped=False,
+                         final_distance=1.2)  # within 1 m for 3 steps, facing the view in 1 of them
+    assert summarize([loop, hover], [], 1.0)["search"]["step_limit"]["goal_view_share_near"] == pytest.approx(1 / 3)
     assert "search" not in summarize([EpisodeTrace(**{**done.__dict__, "position": []})], [], 1.0)
 
 
