@@ -33,7 +33,7 @@ usage: python benchmarks/switch_ensemble.py --agent A.pt --second B.pt [--train-
 from __future__ import annotations
 
 import argparse
-import dataclasses
+import importlib.util
 import math
 import time
 from pathlib import Path
@@ -43,13 +43,15 @@ import torch
 
 from rfsg.bench.docs import write_block
 from rfsg.detect.encoder_eval import roc_auc
-from rfsg.envs.episodes import episode_set_path, load_episodes, shipped_set_name
 from rfsg.envs.task import STOP, is_success
-from rfsg.envs.vector import _make_env
 from rfsg.eval.diagnose import PolicyAgent, sampled_move
 from rfsg.eval.metrics import bootstrap_interval
 from rfsg.models.supervision import STOP_SUCCESS
 from rfsg.rl.checkpoint import load_policy
+
+_spec = importlib.util.spec_from_file_location("switch_readouts", Path(__file__).with_name("switch_readouts.py"))
+switch_readouts = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(switch_readouts)
 
 
 class Switch:
@@ -107,22 +109,12 @@ def record(agent_ckpt: str, second_ckpt: str, kind: str, out: Path, *, seed: int
         return dict(np.load(out))
     torch.set_num_threads(1)
     agent, second = Switch(agent_ckpt), Switch(second_ckpt)
-    cfg = agent.cfg
     generator = torch.Generator().manual_seed(seed)
     t0 = time.time()
-    if kind == "train":
-        env_cfg = dataclasses.replace(cfg.env, split="train", supervision=True, max_steps=steps)
-        env = _make_env(env_cfg, None, seed, cfg.detector)
-        env.reset(seed=seed)
-        rows = walk(agent, second, env, episodes, generator)
-    else:
-        eps = load_episodes(episode_set_path(shipped_set_name(cfg.env.version, "val", difficulty)))
-        env_cfg = dataclasses.replace(cfg.env, split="val", supervision=True, max_steps=cfg.eval.max_steps)
-        env = _make_env(env_cfg, eps, seed, cfg.detector)
-        env.reset(seed=seed)
-        rows = walk(agent, second, env, len(eps), generator, episodes=eps)
+    env, env_cfg, eps = switch_readouts.walk_env(agent.cfg, kind, seed, steps, difficulty)
+    rows = walk(agent, second, env, episodes if eps is None else len(eps), generator, episodes=eps)
     env.close()
-    rows.update(success_distance=np.float64(env_cfg.success_distance), threshold=np.float64(cfg.model.stop_threshold))
+    rows.update(success_distance=np.float64(env_cfg.success_distance), threshold=np.float64(agent.cfg.model.stop_threshold))
     out.parent.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(out, **rows)
     print(f"{out}: {len(rows['run'])} frames in {time.time() - t0:.0f} s", flush=True)
@@ -221,7 +213,8 @@ def main(argv=None) -> int:
             f"masked and replayed) with {args.second}'s switch read on the same frames; shifts set on "
             f"{len(train['run']):,} frames of {args.train_episodes} training-split walks (seed {args.seed}); "
             f"the two logits correlate r = {np.corrcoef(z1, z2)[0, 1]:.2f} over the val frames, "
-            f"{np.corrcoef(z1[y], z2[y])[0, 1]:.2f} at the goal views; written by benchmarks/switch_ensemble.py\n\n" + table(train, vals, diffs) + "\n")
+            f"{np.corrcoef(z1[y], z2[y])[0, 1]:.2f} at the goal views; written by benchmarks/switch_ensemble.py\n\n"
+            + table(train, vals, diffs) + "\n")
     print(text)
     if args.docs:
         write_block(args.docs, f"<!-- switch_ensemble:{args.snippet} -->\n", "<!-- /switch_ensemble -->", text)

@@ -112,6 +112,20 @@ def _play(rec: Recorder, env, n: int, generator, episodes=None, mask_stop: bool 
     return stopped
 
 
+def walk_env(cfg, kind: str, seed: int, steps: int = 0, difficulty: str = ""):
+    """The env of ``kind`` "train" (the training split's sampled episodes, at most ``steps`` each) or "val" (the
+    val episodes of ``difficulty`` in order, to the eval's step limit), with the privileged supervision and
+    seeded as rfsg eval --seed seeds it; -> (env, its config, the episodes or None)."""
+    if kind == "train":
+        env_cfg, eps = dataclasses.replace(cfg.env, split="train", supervision=True, max_steps=steps), None
+    else:
+        eps = load_episodes(episode_set_path(shipped_set_name(cfg.env.version, "val", difficulty)))
+        env_cfg = dataclasses.replace(cfg.env, split="val", supervision=True, max_steps=cfg.eval.max_steps)
+    env = _make_env(env_cfg, eps, seed, cfg.detector)
+    env.reset(seed=seed)
+    return env, env_cfg, eps
+
+
 def record(checkpoint: str, kind: str, out: Path, *, seed: int, episodes: int = 0, steps: int = 0,
            difficulty: str = "") -> dict[str, np.ndarray]:
     """``kind`` "train": walks with STOP masked; "val": the val runs of ``difficulty`` as rfsg eval plays them.
@@ -123,17 +137,9 @@ def record(checkpoint: str, kind: str, out: Path, *, seed: int, episodes: int = 
     rec = Recorder(policy)
     generator = torch.Generator().manual_seed(seed)
     t0 = time.time()
-    if kind == "train":
-        env_cfg = dataclasses.replace(cfg.env, split="train", supervision=True, max_steps=steps)
-        env = _make_env(env_cfg, None, seed, cfg.detector)
-        env.reset(seed=seed)
-        stopped = _play(rec, env, episodes, generator, mask_stop=True)
-    else:
-        eps = load_episodes(episode_set_path(shipped_set_name(cfg.env.version, "val", difficulty)))
-        env_cfg = dataclasses.replace(cfg.env, split="val", supervision=True, max_steps=cfg.eval.max_steps)
-        env = _make_env(env_cfg, eps, seed, cfg.detector)
-        env.reset(seed=seed)
-        stopped = _play(rec, env, len(eps), generator, episodes=eps)
+    env, env_cfg, eps = walk_env(cfg, kind, seed, steps, difficulty)
+    stopped = (_play(rec, env, episodes, generator, mask_stop=True) if eps is None else
+               _play(rec, env, len(eps), generator, episodes=eps))
     env.close()
     arrays = rec.arrays(stopped=np.asarray(stopped), success_distance=np.float64(env_cfg.success_distance))
     out.parent.mkdir(parents=True, exist_ok=True)
