@@ -86,6 +86,6 @@ def test_search_table_pools_the_traces(tmp_path, capsys):
     a = [c.strip() for c in next(ln for ln in out if ln.startswith("| A |")).strip("|").split("|")]
     # step limit: 2 episodes, cells 2 and 2, re-entries 3/4 and 1/2 -> median 62%; closest approach min(distance)
     closest = sorted(min(_trace(i, False).distance + [2.0]) for i in (2, 3))
-    assert a[1:7] == ["2 (0)", "2", "62%", f"{sum(closest) / 2:.2f}", "0", "–"]  # never within 1 m, no heading
-    assert a[7:10] == ["2", "3", "0%"]
-    assert next(ln for ln in out if ln.startswith("| old |")) == "| old |" + " – |" * 12
+    assert a[1:8] == ["2 (0)", "2", "62%", f"{sum(closest) / 2:.2f}", "0", "–", "–"]  # never within 1 m, no heading
+    assert a[8:11] == ["2", "3", "0%"]
+    assert next(ln for ln in out if ln.startswith("| old |")) == "| old |" + " – |" * 14
