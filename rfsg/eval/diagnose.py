@@ -313,6 +313,7 @@ def _search(traces: list[EpisodeTrace], success_distance: float) -> dict:
     walks = [cell_walk(t.position) for t in traces]
     at_view = [at_goal_view(t, success_distance) for t in traces]
     p_view = np.concatenate([np.array(t.p_stop)[v] for t, v in zip(traces, at_view)]) if traces else np.zeros(0)
+    near = sum(sum(d < success_distance for d in t.distance) for t in traces)
     return {"episodes": len(traces),
             "at_goal_view": int(sum(v.any() for v in at_view)),
             "p_stop_at_goal_view": float(p_view.mean()) if len(p_view) else math.nan,
@@ -324,8 +325,7 @@ def _search(traces: list[EpisodeTrace], success_distance: float) -> dict:
             "median_steps_near": float(np.median([sum(d < success_distance for d in t.distance) for t in traces]))
             if traces else math.nan,
             # pooled over the group's steps: does the agent face the goal view where a STOP would succeed?
-            "goal_view_share_near": float(sum(v.sum() for v in at_view) / near)
-            if (near := sum(sum(d < success_distance for d in t.distance) for t in traces)) else math.nan}
+            "goal_view_share_near": float(sum(v.sum() for v in at_view) / near) if near else math.nan}
 
 
 def summarize(traces: list[EpisodeTrace], probes: list[dict], success_distance: float) -> dict:
