@@ -2,8 +2,8 @@
 # FGPrompt's reward, DistanceToView (env.reward: distance_to_view; official code R:src/environment.py): inside
 # the success radius the progress term is the decrease of d + theta, so turning toward the goal view's heading
 # pays as walking toward it does, and the success bonus is halved unless the heading is within 25 degrees.
-# v3's runs that never STOP on val easy stand within 1 m for 100-340 steps but face the goal view in only 6-22
-# of them (docs/results.md, session 23), where habitat's reward (progress in d only) pays nothing for facing it.
+# v3's runs that run out of steps on val easy stand within 1 m for a median of 113 steps (docs/results.md, session
+# 22), and its switch fires at the goal view; habitat's reward (progress in d only) pays nothing for facing it.
 # The one change from its control, rfsg_near05_again.yaml: the reward.
 base: rfsg_near05_again.yaml
 env:
