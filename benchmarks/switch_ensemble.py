@@ -43,7 +43,7 @@ import torch
 
 from rfsg.bench.docs import write_block
 from rfsg.detect.encoder_eval import roc_auc
-from rfsg.envs.task import STOP, is_success
+from rfsg.envs.task import STOP
 from rfsg.eval.diagnose import PolicyAgent, sampled_move
 from rfsg.eval.metrics import bootstrap_interval
 from rfsg.models.supervision import STOP_SUCCESS
@@ -121,28 +121,29 @@ def record(agent_ckpt: str, second_ckpt: str, kind: str, out: Path, *, seed: int
     return rows
 
 
-def fires(d: dict, z: np.ndarray) -> np.ndarray:
-    """Where the agent's STOP fires with ``z`` as its switch logit (at the argmax of its action distribution)."""
+def margin(d: dict, z: np.ndarray) -> np.ndarray:
+    """How far ``z``, as the agent's switch logit, is past its STOP at each frame (STOP at the argmax of its
+    action distribution where this is > 0)."""
     t = float(d["threshold"])
-    return z - math.log(t / (1.0 - t)) > np.log(d["move_max"])
+    return z - math.log(t / (1.0 - t)) - np.log(d["move_max"])
+
+
+def fires(d: dict, z: np.ndarray) -> np.ndarray:
+    """Where the agent's STOP fires with ``z`` as its switch logit."""
+    return margin(d, z) > 0
 
 
 def shift_to_rate(d: dict, z: np.ndarray, rate: float) -> float:
     """The shift that makes ``z`` fire on a share ``rate`` of ``d``'s frames away from the goal view."""
-    neg = ~d["view"]
-    margin = z[neg] - math.log(float(d["threshold"]) / (1.0 - float(d["threshold"]))) - np.log(d["move_max"][neg])
-    return -float(np.quantile(margin, 1.0 - rate))
+    return -float(np.quantile(margin(d, z)[~d["view"]], 1.0 - rate))
 
 
 def outcomes(d: dict, fire: np.ndarray) -> list[str]:
-    """Per run of ``d``: "success", "wrong" or "never" when it STOPs at ``fire``'s first frame."""
-    out = []
-    for r in np.unique(d["run"]):
-        m = np.flatnonzero(d["run"] == r)
-        hit = m[fire[m]]
-        out.append("never" if len(hit) == 0 else
-                   "success" if is_success(True, d["distance"][hit[0]], float(d["success_distance"])) else "wrong")
-    return out
+    """Per run of ``d``: "success", "wrong" or "never" when it STOPs at ``fire``'s first frame (the walks are
+    STOP-masked, so only the rule STOPs them)."""
+    sd = float(d["success_distance"])
+    return [switch_readouts.stop_rules.outcome(d["distance"][m], False, fire[m], sd)
+            for m in (d["run"] == r for r in np.unique(d["run"]))]
 
 
 def rules(train: dict) -> dict[str, callable]:
@@ -168,15 +169,15 @@ def table(train: dict, vals: list[dict], names: list[str]) -> str:
         zs = [combined(v) for v in vals]
         fire = [fires(v, z) for v, z in zip(vals, zs)]
         y, z, f = (np.concatenate(x) for x in ([v["view"] for v in vals], zs, fire))
-        runs = [o for v, fi in zip(vals, fire) for o in outcomes(v, fi)]
+        per = [outcomes(v, fi) for v, fi in zip(vals, fire)]
+        runs = [o for p in per for o in p]
         ok = np.asarray([o == "success" for o in runs], float)
         if base is None:
             base, diff = ok, "—"
         else:
             lo, hi = bootstrap_interval(ok - base)
             diff = f"{(ok - base).mean():+.3f} [{lo:+.3f}, {hi:+.3f}]"
-        by = {n: np.mean([o == "success" for v, fi in zip(vals, fire) if v["name"] == n for o in outcomes(v, fi)])
-              for n in names}
+        by = {n: np.mean([o == "success" for v, p in zip(vals, per) if v["name"] == n for o in p]) for n in names}
         lines.append(f"| {label} | {roc_auc(z[y], z[~y]):.3f} | {f[y].mean():.3f} | {int(f[~y].sum())} of {int((~y).sum()):,} | "
                      f"{ok.mean():.3f} | {diff} | {runs.count('wrong') / len(runs):.3f} | "
                      f"{runs.count('never') / len(runs):.3f} | " + " | ".join(f"{by[n]:.3f}" for n in names) + " |")
