@@ -104,6 +104,11 @@ class ILConfig:
     buffer_passes: int = 0
     """Extra minibatches per update drawn from the buffer, each ``ppo.num_steps`` x (num_envs /
     ppo.num_mini_batch) steps of whole episodes from a zero state: more gradient passes per rendered frame."""
+    near_goal_weight: float = 1.0
+    """Extra weight of the imitation term's steps within ``near_goal_distance`` of the goal (multiplies the
+    inflection weight; 1 = off): where the expert turns to the goal view and STOPs."""
+    near_goal_distance: float = 1.0
+    """Geodesic distance (m) within which ``near_goal_weight`` applies."""
     teacher: str = ""
     """A checkpoint whose frozen policy labels the imitation term instead of the env's expert (rfsg.rl.teacher,
     kickstarting): the term becomes KL(pi_teacher || pi_student) on the rollout's own states. "" = the expert."""
@@ -117,6 +122,12 @@ class ILConfig:
             raise ConfigError(f"'il.beta_frames' must be >= 0, got {self.beta_frames}")
         if self.inflection_weight <= 0:
             raise ConfigError(f"'il.inflection_weight' must be positive (1 turns it off), got {self.inflection_weight}")
+        if self.near_goal_weight <= 0 or self.near_goal_distance <= 0:
+            raise ConfigError(f"'il.near_goal_weight' ({self.near_goal_weight}) and 'il.near_goal_distance' "
+                              f"({self.near_goal_distance}) must be positive (weight 1 turns it off)")
+        if self.near_goal_weight != 1.0 and self.teacher:
+            raise ConfigError(f"'il.near_goal_weight' ({self.near_goal_weight}) weights the expert's imitation "
+                              f"term; with il.teacher ({self.teacher}) the term is the teacher's KL: set one")
         if self.buffer_episodes < 0 or self.buffer_passes < 0:
             raise ConfigError("'il.buffer_episodes' and 'il.buffer_passes' must be >= 0")
         if self.buffer_passes and not self.buffer_episodes:

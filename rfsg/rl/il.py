@@ -14,7 +14,9 @@ with label smoothing ``ls`` (``il.label_smoothing``) and inflection weighting (W
 2019): ``w_t = il.inflection_weight`` where the expert's action differs from its previous one in the
 same episode (or the episode starts), else 1, so long runs of FORWARD do not drown the turns. The
 step at t = 0 of a rollout that continues an episode has no stored previous label and counts as no
-inflection. ``L_value`` fits the critic to the rollout's GAE returns under the executed (mixed)
+inflection. With ``il.near_goal_weight`` the steps within ``il.near_goal_distance`` of the goal
+(geodesic, ``goal_relative``'s distance) weigh that much more again: there the expert turns to the goal
+view and STOPs, a few steps of each episode that the long walks otherwise outweigh. ``L_value`` fits the critic to the rollout's GAE returns under the executed (mixed)
 policy, so that a PPO fine-tune starts from a critic that knows the task.
 """
 
@@ -45,9 +47,21 @@ def inflection_weights(expert: torch.Tensor, masks: torch.Tensor, weight: float)
     return torch.where(changed, torch.full_like(masks, weight), torch.ones_like(masks))
 
 
-def imitation_loss(logits: torch.Tensor, expert: torch.Tensor, masks: torch.Tensor, cfg: ILConfig) -> torch.Tensor:
-    """sum_t w_t CE_ls(pi(. | o_<=t), a*_t) / sum_t w_t over (T, N) steps: the imitation term."""
-    w = inflection_weights(expert, masks, cfg.inflection_weight)
+def near_goal_weights(labels: dict, cfg: ILConfig) -> torch.Tensor | float:
+    """(T, N, 1) weights: ``il.near_goal_weight`` where the goal is nearer than ``il.near_goal_distance``,
+    else 1 (the float 1.0 when the weight is 1, so runs without it read no ``goal_relative``)."""
+    if cfg.near_goal_weight == 1.0:
+        return 1.0
+    distance = labels["goal_relative"][..., :1]
+    return torch.where(distance < cfg.near_goal_distance, torch.full_like(distance, cfg.near_goal_weight),
+                       torch.ones_like(distance))
+
+
+def imitation_loss(logits: torch.Tensor, expert: torch.Tensor, masks: torch.Tensor, cfg: ILConfig,
+                   near: torch.Tensor | float = 1.0) -> torch.Tensor:
+    """sum_t w_t CE_ls(pi(. | o_<=t), a*_t) / sum_t w_t over (T, N) steps: the imitation term, ``w_t`` the
+    inflection weight times ``near`` (``near_goal_weights``)."""
+    w = inflection_weights(expert, masks, cfg.inflection_weight) * near
     ce = F.cross_entropy(logits.float().flatten(0, 1), expert.view(-1), label_smoothing=cfg.label_smoothing,
                          reduction="none").view_as(w)
     return (w * ce).sum() / w.sum()
@@ -58,7 +72,8 @@ def imitation_term(out: dict, batch: dict, cfg: ILConfig) -> torch.Tensor:
     (rfsg.rl.teacher), whose labels the trainer stores as ``teacher_log_probs``."""
     if cfg.teacher:
         return distillation_loss(out["logits"], batch["labels"]["teacher_log_probs"])
-    return imitation_loss(out["logits"], batch["labels"]["expert_action"], batch["masks"], cfg)
+    return imitation_loss(out["logits"], batch["labels"]["expert_action"], batch["masks"], cfg,
+                          near_goal_weights(batch["labels"], cfg))
 
 
 def il_loss(out: dict, batch: dict, cfg: ILConfig) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:

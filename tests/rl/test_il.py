@@ -9,7 +9,7 @@ import torch.nn.functional as F
 
 from rfsg.config import ConfigError, load_config
 from rfsg.rl.config import ILConfig
-from rfsg.rl.il import beta, il_loss, inflection_weights
+from rfsg.rl.il import beta, il_loss, imitation_term, inflection_weights
 from tests.rl.helpers import TINY_RUN
 
 
@@ -77,6 +77,34 @@ def test_loss_by_hand():
     ok_unweighted, parts_unweighted = check(1.0)
     assert parts_unweighted["action_loss"].item() == pytest.approx(plain, rel=1e-6)
     assert not ok_unweighted
+
+
+def test_near_goal_weight_by_hand():
+    # one env, 4 steps, all FORWARD after the start (inflection weight 2 at t = 0 only), the goal 3.0, 0.5, 0.99
+    # and 1.0 m away: with near_goal_weight 4 within 1 m, t = 1 and t = 2 weigh 4 and t = 3 (at the boundary) 1
+    rows = [[0.0, 2.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.5, 0.0], [0.0, 0.3, 0.0, 0.0]]
+    logits = torch.tensor(rows).view(4, 1, 4)
+    relative = torch.zeros(4, 1, 6)
+    relative[:, 0, 0] = torch.tensor([3.0, 0.5, 0.99, 1.0])
+    batch = {"labels": {"expert_action": torch.ones(4, 1, 1, dtype=torch.long), "goal_relative": relative},
+             "masks": torch.tensor([0.0, 1.0, 1.0, 1.0]).view(4, 1, 1)}
+    ces = [-F.log_softmax(torch.tensor(r), -1)[1].item() for r in rows]
+    by_hand = (2 * ces[0] + 4 * ces[1] + 4 * ces[2] + ces[3]) / 11
+    cfg = ILConfig(inflection_weight=2.0, near_goal_weight=4.0, near_goal_distance=1.0)
+    assert imitation_term({"logits": logits}, batch, cfg).item() == pytest.approx(by_hand, rel=1e-6)
+    plain = (2 * ces[0] + ces[1] + ces[2] + ces[3]) / 5
+    assert abs(by_hand - plain) > 0.05  # the case tells the weighted term from the one without it
+    off = imitation_term({"logits": logits}, {**batch, "labels": {"expert_action": batch["labels"]["expert_action"]}},
+                         ILConfig(inflection_weight=2.0))
+    assert off.item() == pytest.approx(plain, rel=1e-6)  # weight 1 reads no goal_relative
+
+
+@pytest.mark.parametrize("overrides,match", [
+    (["il.near_goal_weight=0"], r"'il.near_goal_weight' \(0.0\) and 'il.near_goal_distance' \(1.0\) must be positive"),
+    (["il.near_goal_weight=3", "il.teacher=x.pt"], r"'il.near_goal_weight' \(3.0\) weights the expert's.*x.pt")])
+def test_bad_near_goal_settings_are_errors_naming_them(overrides, match):
+    with pytest.raises(ConfigError, match=match):
+        load_config(None, overrides)
 
 
 def _trainer(tmp_path, *overrides):
