@@ -108,7 +108,10 @@ class ILConfig:
     """Extra weight of the imitation term's steps within ``near_goal_distance`` of the goal (multiplies the
     inflection weight; 1 = off): where the expert turns to the goal view and STOPs."""
     near_goal_distance: float = 1.0
-    """Geodesic distance (m) within which ``near_goal_weight`` applies."""
+    """Geodesic distance (m) within which ``near_goal_weight`` and ``near_goal_moves_coef`` apply."""
+    near_goal_moves_coef: float = 0.0
+    """Weight of the moves-only cross-entropy on the steps within ``near_goal_distance`` where the expert moves
+    (rfsg.rl.il.near_goal_moves_loss; 0 = none): the turn toward the goal view, no gradient to the STOP logit."""
     teacher: str = ""
     """A checkpoint whose frozen policy labels the imitation term instead of the env's expert (rfsg.rl.teacher,
     kickstarting): the term becomes KL(pi_teacher || pi_student) on the rollout's own states. "" = the expert."""
@@ -125,9 +128,12 @@ class ILConfig:
         if self.near_goal_weight <= 0 or self.near_goal_distance <= 0:
             raise ConfigError(f"'il.near_goal_weight' ({self.near_goal_weight}) and 'il.near_goal_distance' "
                               f"({self.near_goal_distance}) must be positive (weight 1 turns it off)")
-        if self.near_goal_weight != 1.0 and self.teacher:
-            raise ConfigError(f"'il.near_goal_weight' ({self.near_goal_weight}) weights the expert's imitation "
-                              f"term; with il.teacher ({self.teacher}) the term is the teacher's KL: set one")
+        if self.near_goal_moves_coef < 0:
+            raise ConfigError(f"'il.near_goal_moves_coef' must be >= 0 (0 = none), got {self.near_goal_moves_coef}")
+        if (self.near_goal_weight != 1.0 or self.near_goal_moves_coef) and self.teacher:
+            raise ConfigError(f"'il.near_goal_weight' ({self.near_goal_weight}) and 'il.near_goal_moves_coef' "
+                              f"({self.near_goal_moves_coef}) weight the expert's imitation term; with il.teacher "
+                              f"({self.teacher}) the term is the teacher's KL: set one")
         if self.buffer_episodes < 0 or self.buffer_passes < 0:
             raise ConfigError("'il.buffer_episodes' and 'il.buffer_passes' must be >= 0")
         if self.buffer_passes and not self.buffer_episodes:

@@ -16,7 +16,10 @@ same episode (or the episode starts), else 1, so long runs of FORWARD do not dro
 step at t = 0 of a rollout that continues an episode has no stored previous label and counts as no
 inflection. With ``il.near_goal_weight`` the steps within ``il.near_goal_distance`` of the goal
 (geodesic, ``goal_relative``'s distance) weigh that much more again: there the expert turns to the goal
-view and STOPs, a few steps of each episode that the long walks otherwise outweigh. ``L_value`` fits the critic to the rollout's GAE returns under the executed (mixed)
+view and STOPs, a few steps of each episode that the long walks otherwise outweigh. ``il.near_goal_moves_coef``
+adds, on those steps where the expert moves, the cross-entropy of the moves alone (the distribution given no
+STOP, ``near_goal_moves_loss``): it teaches the turn toward the goal view and leaves the STOP switch to its
+own label. ``L_value`` fits the critic to the rollout's GAE returns under the executed (mixed)
 policy, so that a PPO fine-tune starts from a critic that knows the task.
 """
 
@@ -67,13 +70,29 @@ def imitation_loss(logits: torch.Tensor, expert: torch.Tensor, masks: torch.Tens
     return (w * ce).sum() / w.sum()
 
 
+def near_goal_moves_loss(logits: torch.Tensor, expert: torch.Tensor, distance: torch.Tensor,
+                         cfg: ILConfig) -> torch.Tensor:
+    """Mean over the steps nearer than ``il.near_goal_distance`` where the expert's action is a move of
+    -log softmax(logits[1:])[a*]: the moves given no STOP (with ``model.stop_switch`` exactly the moves'
+    softmax, the switch's (1 - s) cancels), so no gradient reaches the STOP logit. 0 without such steps."""
+    moves = F.log_softmax(logits.float()[..., 1:], -1)
+    mask = (distance < cfg.near_goal_distance) & (expert > 0)
+    ce = -moves.gather(-1, (expert - 1).clamp(min=0)) * mask
+    return ce.sum() / mask.sum().clamp(min=1)
+
+
 def imitation_term(out: dict, batch: dict, cfg: ILConfig) -> torch.Tensor:
-    """The imitation term: the expert's weighted cross-entropy, or with ``il.teacher`` the teacher's KL
+    """The imitation term: the expert's weighted cross-entropy (plus ``il.near_goal_moves_coef`` x
+    ``near_goal_moves_loss``), or with ``il.teacher`` the teacher's KL
     (rfsg.rl.teacher), whose labels the trainer stores as ``teacher_log_probs``."""
     if cfg.teacher:
         return distillation_loss(out["logits"], batch["labels"]["teacher_log_probs"])
-    return imitation_loss(out["logits"], batch["labels"]["expert_action"], batch["masks"], cfg,
-                          near_goal_weights(batch["labels"], cfg))
+    labels = batch["labels"]
+    term = imitation_loss(out["logits"], labels["expert_action"], batch["masks"], cfg, near_goal_weights(labels, cfg))
+    if cfg.near_goal_moves_coef:
+        term = term + cfg.near_goal_moves_coef * near_goal_moves_loss(
+            out["logits"], labels["expert_action"], labels["goal_relative"][..., :1], cfg)
+    return term
 
 
 def il_loss(out: dict, batch: dict, cfg: ILConfig) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:

@@ -99,9 +99,37 @@ def test_near_goal_weight_by_hand():
     assert off.item() == pytest.approx(plain, rel=1e-6)  # weight 1 reads no goal_relative
 
 
+def test_near_goal_moves_loss_by_hand_reaches_the_moves_only():
+    # one env, 4 steps of a stop-switch policy: STOP probability s_t, moves softmax p_t. Expert FORWARD (1) at
+    # 0.5 m, STOP at 0.3 m (not a move), LEFT (2) at 0.8 m, RIGHT (3) at 2.0 m (not near): the term is the mean
+    # of -log p_0[FORWARD - 1] and -log p_2[LEFT - 1], whatever s is
+    from rfsg.models.policy import stop_switch_log_probs
+
+    moves = torch.tensor([[0.5, 1.0, -1.0], [0.0, 0.0, 0.0], [2.0, -0.5, 0.3], [0.0, 1.0, 2.0]]).view(4, 1, 3)
+    switch = torch.tensor([1.5, -2.0, 0.7, 0.0]).view(4, 1).requires_grad_()
+    logits = stop_switch_log_probs(torch.cat([torch.zeros(4, 1, 1), moves], -1), switch, 0.5)
+    expert = torch.tensor([1, 0, 2, 3]).view(4, 1, 1)
+    relative = torch.zeros(4, 1, 6)
+    relative[:, 0, 0] = torch.tensor([0.5, 0.3, 0.8, 2.0])
+    p = F.log_softmax(moves, -1)
+    by_hand = -(p[0, 0, 0] + p[2, 0, 1]).item() / 2
+    cfg = ILConfig(inflection_weight=1.0, near_goal_moves_coef=2.0)
+    batch = {"labels": {"expert_action": expert, "goal_relative": relative}, "masks": torch.ones(4, 1, 1)}
+    from rfsg.rl.il import imitation_loss, near_goal_moves_loss
+    loss = near_goal_moves_loss(logits, expert, relative[..., :1], cfg)
+    assert loss.item() == pytest.approx(by_hand, rel=1e-6)
+    loss.backward()
+    assert switch.grad.abs().max().item() < 1e-6  # the STOP switch gets no gradient from it
+    term = imitation_term({"logits": logits}, batch, cfg)
+    assert term.item() == pytest.approx(imitation_loss(logits, expert, batch["masks"], cfg).item() + 2 * by_hand,
+                                        rel=1e-6)
+
+
 @pytest.mark.parametrize("overrides,match", [
     (["il.near_goal_weight=0"], r"'il.near_goal_weight' \(0.0\) and 'il.near_goal_distance' \(1.0\) must be positive"),
-    (["il.near_goal_weight=3", "il.teacher=x.pt"], r"'il.near_goal_weight' \(3.0\) weights the expert's.*x.pt")])
+    (["il.near_goal_weight=3", "il.teacher=x.pt"],
+     r"'il.near_goal_weight' \(3.0\) and 'il.near_goal_moves_coef' \(0.0\) weight the expert's.*x.pt"),
+    (["il.near_goal_moves_coef=-1"], r"'il.near_goal_moves_coef' must be >= 0 \(0 = none\), got -1.0")])
 def test_bad_near_goal_settings_are_errors_naming_them(overrides, match):
     with pytest.raises(ConfigError, match=match):
         load_config(None, overrides)

@@ -1,0 +1,42 @@
+#!/bin/bash
+# Issue 23, session 25: the imitation term toward the expert, heavier, for the shipped RFSG agent's PPO, in two arms
+# from rfsg_ppo_64_v3.pt run side by side, each against session 22's rfsg_near05_again.yaml (400 more updates from
+# v3 with ppo.il_coef 0.5), which differs in one setting: the whole term 4 times heavier
+# (configs/ppo/rfsg_il2_again.yaml, ppo.il_coef 2.0) and its steps within 1 m of the goal 5 times heavier
+# (configs/ppo/rfsg_il_near_again.yaml, il.near_goal_weight 5). Their 400-update checkpoints on the 100 val easy +
+# medium episodes, greedy STOP at 0.5 and sampled moves, five seeds fixed before the runs, paired against v3's fp32
+# checkpoint with the shares of wrong STOPs and runs that never STOP; then rfsg diagnose's search figures: does
+# the agent now face the goal view within 1 m? Resumable: a finished step is skipped.
+# ARM=NAME trains and measures only that arm (to run the two in parallel, one learner thread each).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source benchmarks/steps.sh
+ARMS="rfsg_il2_again rfsg_il_near_again"
+for arm in ${ARM:-$ARMS}; do
+  train_to configs/ppo/$arm.yaml runs/ppo/$arm 400
+  val_moves runs/ppo/$arm/ckpt/ckpt.0000400.pt ${arm}_c400 101,1,2,3,4 easy,medium
+  keep_curve runs/ppo/$arm docs/data/ppo/$arm
+  for d in easy medium; do
+    diagnose_kept docs/data/diagnose/${arm}_c400_search.val_$d.json.gz runs/ppo/$arm/ckpt/ckpt.0000400.pt $d \
+      --probe-episodes 0 --sample-moves
+  done
+done
+[ -n "${ARM:-}" ] && exit 0
+c5() { moves_csvs 0.5 $1 101,1,2,3,4 easy,medium; }
+$PY benchmarks/paired_comparison.py --outcomes --a "rfsg_ppo_64_v3 (fp32)=$(c5 rfsg_lr_decay_near05_c400)" \
+  --b "+ 400 updates from v3, il_coef 0.5 (session 22)=$(c5 rfsg_near05_again_c400)" \
+  --b "the same with il_coef 2.0=$(c5 rfsg_il2_again_c400)" \
+  --b "the same with the steps within 1 m weighing 5 times more=$(c5 rfsg_il_near_again_c400)" \
+  --docs docs/results.md --snippet rfsg_il
+$PY benchmarks/train_curve.py --run "+ 400 updates from v3, il_coef 0.5 (session 22)=docs/data/ppo/rfsg_near05_again" \
+  --run "the same with il_coef 2.0=docs/data/ppo/rfsg_il2_again" \
+  --run "the same with the steps within 1 m weighing 5 times more=docs/data/ppo/rfsg_il_near_again" --block 100 \
+  --docs docs/results.md --snippet rfsg_il_curve
+D=docs/data/diagnose
+$PY benchmarks/diagnose_table.py --search --row "rfsg_ppo_64_v3, val easy=$D/rfsg_ppo_64_v3_search.val_easy.json.gz" \
+  --row "rfsg_ppo_64_v3, val medium=$D/rfsg_ppo_64_v3_search.val_medium.json.gz" \
+  --row "+ 400 updates from v3 with il_coef 2.0, val easy=$D/rfsg_il2_again_c400_search.val_easy.json.gz" \
+  --row "+ 400 updates from v3 with il_coef 2.0, val medium=$D/rfsg_il2_again_c400_search.val_medium.json.gz" \
+  --row "+ 400 updates from v3, near-goal weight 5, val easy=$D/rfsg_il_near_again_c400_search.val_easy.json.gz" \
+  --row "+ 400 updates from v3, near-goal weight 5, val medium=$D/rfsg_il_near_again_c400_search.val_medium.json.gz" \
+  --docs docs/results.md --snippet rfsg_il_search
