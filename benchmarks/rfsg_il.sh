@@ -5,11 +5,11 @@
 # (configs/ppo/rfsg_il2_again.yaml, ppo.il_coef 2.0) and its steps within 1 m of the goal 5 times heavier
 # (configs/ppo/rfsg_il_near_again.yaml, il.near_goal_weight 5); then, from what that arm did on medium, a third:
 # a moves-only term on those steps, which leaves the STOP switch alone (configs/ppo/rfsg_il_near_moves_again.yaml,
-# il.near_goal_moves_coef 1.0, and 3.0 beside it in configs/ppo/rfsg_il_near_moves3_again.yaml). Their 400-update checkpoints on the 100 val easy +
-# medium episodes, greedy STOP at 0.5 and sampled moves, five seeds fixed before the runs, paired against v3's fp32
+# il.near_goal_moves_coef 1.0, and 3.0 beside it in configs/ppo/rfsg_il_near_moves3_again.yaml). Their 400-update
+# checkpoints on the 100 val easy + medium episodes, greedy STOP at 0.5 and sampled moves, five seeds fixed before the runs, paired against v3's fp32
 # checkpoint with the shares of wrong STOPs and runs that never STOP; then rfsg diagnose's search figures: does
 # the agent now face the goal view within 1 m? Resumable: a finished step is skipped.
-# ARM=NAME trains and measures only that arm (to run the two in parallel, one learner thread each).
+# ARM=NAME trains and measures only that arm (to run two in parallel, one learner thread each).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source benchmarks/steps.sh
