@@ -35,10 +35,16 @@ for d in easy,medium easy medium; do
     --b "the same with a moves-only term within 1 m, 3 times heavier=$(c5 rfsg_il_near_moves3_again_c400 $d)" \
     --docs docs/results.md --snippet rfsg_il_${d/,/_}
 done
+# the SPL of the moves-only arms against their control, the 400 more updates with il_coef 0.5 alone
+$PY benchmarks/paired_comparison.py --outcomes --a "+ 400 updates from v3, il_coef 0.5 (session 22)=$(c5 rfsg_near05_again_c400 easy,medium)" \
+  --b "the same with a moves-only term within 1 m=$(c5 rfsg_il_near_moves_again_c400 easy,medium)" \
+  --b "the same with a moves-only term within 1 m, 3 times heavier=$(c5 rfsg_il_near_moves3_again_c400 easy,medium)" \
+  --docs docs/results.md --snippet rfsg_il_vs_control
 $PY benchmarks/train_curve.py --run "+ 400 updates from v3, il_coef 0.5 (session 22)=docs/data/ppo/rfsg_near05_again" \
   --run "the same with il_coef 2.0=docs/data/ppo/rfsg_il2_again" \
   --run "the same with the steps within 1 m weighing 5 times more=docs/data/ppo/rfsg_il_near_again" \
-  --run "the same with a moves-only term within 1 m=docs/data/ppo/rfsg_il_near_moves_again rfsg_il_near_moves3_again" --block 100 \
+  --run "the same with a moves-only term within 1 m=docs/data/ppo/rfsg_il_near_moves_again" \
+  --run "the same with a moves-only term within 1 m, 3 times heavier=docs/data/ppo/rfsg_il_near_moves3_again" --block 100 \
   --docs docs/results.md --snippet rfsg_il_curve
 D=docs/data/diagnose
 $PY benchmarks/diagnose_table.py --search --row "rfsg_ppo_64_v3, val easy=$D/rfsg_ppo_64_v3_search.val_easy.json.gz" \
