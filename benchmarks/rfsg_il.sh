@@ -5,7 +5,8 @@
 # (configs/ppo/rfsg_il2_again.yaml, ppo.il_coef 2.0) and its steps within 1 m of the goal 5 times heavier
 # (configs/ppo/rfsg_il_near_again.yaml, il.near_goal_weight 5); then, from what that arm did on medium, a third:
 # a moves-only term on those steps, which leaves the STOP switch alone (configs/ppo/rfsg_il_near_moves_again.yaml,
-# il.near_goal_moves_coef 1.0, and 3.0 beside it in configs/ppo/rfsg_il_near_moves3_again.yaml). Their 400-update
+# il.near_goal_moves_coef 1.0, and 3.0 beside it in configs/ppo/rfsg_il_near_moves3_again.yaml; 8.0 after them in
+# configs/ppo/rfsg_il_near_moves8_again.yaml, started at the end of session 25). Their 400-update
 # checkpoints on the 100 val easy + medium episodes, greedy STOP at 0.5 and sampled moves, five seeds fixed before the runs, paired against v3's fp32
 # checkpoint with the shares of wrong STOPs and runs that never STOP; then rfsg diagnose's search figures: does
 # the agent now face the goal view within 1 m? Resumable: a finished step is skipped.
@@ -13,7 +14,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source benchmarks/steps.sh
-ARMS="rfsg_il2_again rfsg_il_near_again rfsg_il_near_moves_again rfsg_il_near_moves3_again"
+ARMS="rfsg_il2_again rfsg_il_near_again rfsg_il_near_moves_again rfsg_il_near_moves3_again rfsg_il_near_moves8_again"
 for arm in ${ARM:-$ARMS}; do
   train_to configs/ppo/$arm.yaml runs/ppo/$arm 400
   val_moves runs/ppo/$arm/ckpt/ckpt.0000400.pt ${arm}_c400 101,1,2,3,4 easy,medium
@@ -33,18 +34,21 @@ for d in easy,medium easy medium; do
     --b "the same with the steps within 1 m weighing 5 times more=$(c5 rfsg_il_near_again_c400 $d)" \
     --b "the same with a moves-only term within 1 m=$(c5 rfsg_il_near_moves_again_c400 $d)" \
     --b "the same with a moves-only term within 1 m, 3 times heavier=$(c5 rfsg_il_near_moves3_again_c400 $d)" \
+    --b "the same with a moves-only term within 1 m, 8 times heavier=$(c5 rfsg_il_near_moves8_again_c400 $d)" \
     --docs docs/results.md --snippet rfsg_il_${d/,/_}
 done
 # the SPL of the moves-only arms against their control, the 400 more updates with il_coef 0.5 alone
 $PY benchmarks/paired_comparison.py --outcomes --a "+ 400 updates from v3, il_coef 0.5 (session 22)=$(c5 rfsg_near05_again_c400 easy,medium)" \
   --b "the same with a moves-only term within 1 m=$(c5 rfsg_il_near_moves_again_c400 easy,medium)" \
   --b "the same with a moves-only term within 1 m, 3 times heavier=$(c5 rfsg_il_near_moves3_again_c400 easy,medium)" \
+  --b "the same with a moves-only term within 1 m, 8 times heavier=$(c5 rfsg_il_near_moves8_again_c400 easy,medium)" \
   --docs docs/results.md --snippet rfsg_il_vs_control
 $PY benchmarks/train_curve.py --run "+ 400 updates from v3, il_coef 0.5 (session 22)=docs/data/ppo/rfsg_near05_again" \
   --run "the same with il_coef 2.0=docs/data/ppo/rfsg_il2_again" \
   --run "the same with the steps within 1 m weighing 5 times more=docs/data/ppo/rfsg_il_near_again" \
   --run "the same with a moves-only term within 1 m=docs/data/ppo/rfsg_il_near_moves_again" \
-  --run "the same with a moves-only term within 1 m, 3 times heavier=docs/data/ppo/rfsg_il_near_moves3_again" --block 100 \
+  --run "the same with a moves-only term within 1 m, 3 times heavier=docs/data/ppo/rfsg_il_near_moves3_again" \
+  --run "the same with a moves-only term within 1 m, 8 times heavier=docs/data/ppo/rfsg_il_near_moves8_again" --block 100 \
   --docs docs/results.md --snippet rfsg_il_curve
 D=docs/data/diagnose
 $PY benchmarks/diagnose_table.py --search --row "rfsg_ppo_64_v3, val easy=$D/rfsg_ppo_64_v3_search.val_easy.json.gz" \
@@ -57,4 +61,6 @@ $PY benchmarks/diagnose_table.py --search --row "rfsg_ppo_64_v3, val easy=$D/rfs
   --row "+ 400 updates from v3, moves-only term within 1 m, val medium=$D/rfsg_il_near_moves_again_c400_search.val_medium.json.gz" \
   --row "+ 400 updates from v3, moves-only term within 1 m x3, val easy=$D/rfsg_il_near_moves3_again_c400_search.val_easy.json.gz" \
   --row "+ 400 updates from v3, moves-only term within 1 m x3, val medium=$D/rfsg_il_near_moves3_again_c400_search.val_medium.json.gz" \
+  --row "+ 400 updates from v3, moves-only term within 1 m x8, val easy=$D/rfsg_il_near_moves8_again_c400_search.val_easy.json.gz" \
+  --row "+ 400 updates from v3, moves-only term within 1 m x8, val medium=$D/rfsg_il_near_moves8_again_c400_search.val_medium.json.gz" \
   --docs docs/results.md --snippet rfsg_il_search
